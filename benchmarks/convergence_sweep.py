@@ -6,7 +6,8 @@ Cartesian product of each joint's discretised range) and the fast engine's joint
 ``--per-topology`` designs of every topology and the ``--top`` best overall -- and re-scores them
 with each refinement:
 
-* ``per_joint + 1`` set points per joint (5 instead of 4: 125 instead of 64 inputs per 3-joint finger);
+* more set points per joint (``--per-joint``, default 5 and 7 against the sweep's 4: 125 and 343 instead
+  of 64 inputs per 3-joint finger; 7 values contain the 4 of the default, so its hulls can only grow);
 * a finer engine grid (the interactive defaults: 513 / 97 x 49 / 49 x 25 x 25).
 
 It reports, for each setting, the best design among the candidates, the ranking of the topologies
@@ -14,7 +15,8 @@ by their best candidate's H, whether both are unchanged, and the relative change
 A design outside the candidates could only overtake if its score moved by more than the gap to the
 candidates, which the relative changes bound in practice.
 
-Usage: python benchmarks/convergence_sweep.py SWEEP.sqlite [--per-topology 3] [--top 10] [--workers 2]
+Usage: python benchmarks/convergence_sweep.py SWEEP.sqlite [--per-topology 3] [--top 10] [--per-joint 5 7]
+       [--workers 2]
 """
 
 from __future__ import annotations
@@ -75,6 +77,8 @@ def main() -> None:
     ap.add_argument("sweep")
     ap.add_argument("--per-topology", type=int, default=3)
     ap.add_argument("--top", type=int, default=10)
+    ap.add_argument("--per-joint", type=int, nargs="+", default=[5, 7])
+    ap.add_argument("--no-fine-grid", action="store_true", help="skip the finer engine grid")
     ap.add_argument("--workers", type=int, default=2)
     a = ap.parse_args()
     store = SweepStore.open(a.sweep)
@@ -83,11 +87,11 @@ def main() -> None:
     cands = candidates(designs, a.per_topology, a.top)
     topo = {d["id"]: d["params"]["topology"] for d in cands}
     base = {d["id"]: d["score"] for d in cands}
-    settings = {
-        "default": (config, None),
-        f"per_joint_{config['per_joint'] + 1}": ({**config, "per_joint": config["per_joint"] + 1}, None),
-        "fine_engine_grid": ({**config, "engine_sizes": FINE_SIZES}, None),
-    }
+    settings = {"default": (config, None)}
+    for k in a.per_joint:
+        settings[f"per_joint_{k}"] = ({**config, "per_joint": k}, None)
+    if not a.no_fine_grid:
+        settings["fine_engine_grid"] = ({**config, "engine_sizes": FINE_SIZES}, None)
     out = {"benchmark": "sweep_convergence", "sweep": a.sweep, "candidates": len(cands),
            "default_config": {"per_joint": config["per_joint"], "engine_sizes": config["engine_sizes"]},
            "settings": {}}

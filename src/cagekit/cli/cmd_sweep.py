@@ -1,4 +1,5 @@
-"""``cagekit sweep planar|passive``: resumable design sweeps on a process pool or a Dask cluster."""
+"""``cagekit sweep planar|passive|export``: resumable design sweeps on a process pool or a Dask cluster,
+and their stores as CSV."""
 
 from __future__ import annotations
 
@@ -35,6 +36,15 @@ def register(sub) -> None:
     from cagekit.cli import cmd_sweep_passive
 
     cmd_sweep_passive.register(s, _common)
+    ex = s.add_parser("export", help="write a sweep's designs and scores as CSV (one row per design)",
+                      description="Write the designs of a sweep store (any kind) as CSV: id, score, the "
+                                  "design parameters and the per-design values (lists space-separated, "
+                                  "undefined values empty, floats exact).",
+                      epilog="example: cagekit sweep export planar.sqlite --out planar.csv")
+    ex.add_argument("store", help="SQLite results file of a sweep")
+    ex.add_argument("--out", required=True, help="CSV file to write")
+    ex.add_argument("--json", action="store_true", help="print {\"rows\": N, \"out\": PATH} on stdout")
+    ex.set_defaults(func=run_export)
     p.set_defaults(func=lambda a: (p.print_help(), 2)[1])
 
 
@@ -96,4 +106,12 @@ def run_planar(args) -> int:
         print(f"{summary['designs']} designs in {args.out} ({summary['elapsed_s']:.1f} s)")
         if b:
             print(f"best: {b['id']}  H = {b['H']:.6g}")
+    return 0
+
+
+def run_export(args) -> int:
+    from cagekit.design.export import write_csv
+
+    n = write_csv(args.store, args.out)
+    print(json.dumps({"rows": n, "out": str(args.out)}) if args.json else f"{n} designs written to {args.out}")
     return 0

@@ -144,10 +144,15 @@ def _finger_points(field, idx: np.ndarray) -> list[np.ndarray]:
 
 
 def _is_product(field) -> bool:
+    """Whether the hand inputs are every combination of the fingers' set points, each once."""
     sizes = [len(s) for s in field.finger_setpoints]
-    if len(field.index) != math.prod(sizes):
+    n = math.prod(sizes)
+    idx = field.index
+    if len(idx) != n or np.any(idx < 0) or np.any(idx >= np.array(sizes)):
         return False
-    return len(np.unique(field.index, axis=0)) == len(field.index)
+    # a mixed-radix code per row: all n codes distinct <=> all rows distinct (O(n), no sort)
+    code = np.ravel_multi_index(tuple(idx.T), sizes)
+    return bool(np.all(np.bincount(code, minlength=n) == 1))
 
 
 def _plain_radius(field, vecs: list[np.ndarray]) -> np.ndarray:
