@@ -20,7 +20,7 @@ def register(sub) -> None:
 def run(args) -> int:
     from cagekit.cli.cmd_sweep import planar_summary
     from cagekit.design.passive import passive_summary
-    from cagekit.design.store import SweepStore
+    from cagekit.design.store import read_store
     from cagekit.errors import UserError
     from cagekit.plotting.sweep import passive_design_space, planar_design_space
 
@@ -31,9 +31,7 @@ def run(args) -> int:
     lines = ["# cagekit report", ""]
     summary: dict = {}
     if args.planar:
-        st = SweepStore.open(args.planar)
-        meta, rows = st.meta(), st.designs()
-        st.close()
+        meta, rows = read_store(args.planar)
         s = planar_summary(args.planar, 0.0)
         s.pop("elapsed_s")
         summary["planar"] = s
@@ -45,9 +43,7 @@ def run(args) -> int:
             lines.append(f"| {t} | {v['designs']} | {v['best_H']:.5g} | `{v['best_id']}` |")
         lines.append("")
     if args.passive:
-        st = SweepStore.open(args.passive)
-        meta, rows = st.meta(), st.designs()
-        st.close()
+        meta, rows = read_store(args.passive)
         s = passive_summary(rows, 0.0)
         s.pop("elapsed_s")
         summary["passive"] = s

@@ -50,13 +50,9 @@ def register(sub) -> None:
 
 def planar_summary(store_path, elapsed: float) -> dict:
     """The summary JSON of a planar sweep, read back from its store."""
-    from cagekit.design.store import SweepStore
+    from cagekit.design.store import read_store
 
-    st = SweepStore.open(store_path)
-    try:
-        rows = st.designs()
-    finally:
-        st.close()
+    _, rows = read_store(store_path)
     by: dict = {}
     best = None
     for r in rows:

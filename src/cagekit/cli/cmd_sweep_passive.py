@@ -21,7 +21,7 @@ def run(args) -> int:
 
     from cagekit.design.passive import load_passive_config, passive_summary, passive_sweep_designs, \
         score_passive_batch
-    from cagekit.design.store import SweepStore
+    from cagekit.design.store import read_store
     from cagekit.design.sweep import run_sweep
     from cagekit.errors import UserError
 
@@ -32,11 +32,7 @@ def run(args) -> int:
     run_sweep("passive", passive_sweep_designs(cfg), score_passive_batch, args.out, cfg,
               workers=args.workers, scheduler=args.scheduler, resume=args.resume, batch_size=args.batch_size,
               progress=not args.no_progress, limit=args.limit)
-    st = SweepStore.open(args.out)
-    try:
-        rows = st.designs()
-    finally:
-        st.close()
+    _, rows = read_store(args.out)
     summary = passive_summary(rows, time.perf_counter() - t0)
     if args.json:
         print(json.dumps(summary))

@@ -15,14 +15,10 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
-    from cagekit.design.store import SweepStore
+    from cagekit.design.store import read_store
     from cagekit.errors import UserError
 
-    st = SweepStore.open(args.results)
-    try:
-        meta, rows = st.meta(), st.designs()
-    finally:
-        st.close()
+    meta, rows = read_store(args.results)
     if not rows:
         raise UserError("holds no finished designs yet", source=args.results)
     kind = meta.get("kind")

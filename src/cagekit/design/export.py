@@ -12,7 +12,7 @@ from __future__ import annotations
 import csv
 from pathlib import Path
 
-from cagekit.design.store import SweepStore
+from cagekit.design.store import read_store
 
 __all__ = ["sweep_table", "write_csv"]
 
@@ -41,11 +41,7 @@ def sweep_table(designs: list[dict]) -> tuple[list[str], list[list[str]]]:
 
 def write_csv(store_path: str | Path, out: str | Path) -> int:
     """Write the designs of the store at ``store_path`` to the CSV file ``out``; returns the row count."""
-    st = SweepStore.open(store_path)
-    try:
-        header, rows = sweep_table(st.designs())
-    finally:
-        st.close()
+    header, rows = sweep_table(read_store(store_path)[1])
     with open(out, "w", newline="") as fh:
         w = csv.writer(fh)
         w.writerow(header)

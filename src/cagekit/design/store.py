@@ -21,7 +21,7 @@ from pathlib import Path
 
 from cagekit.errors import UserError
 
-__all__ = ["DesignResult", "SweepStore", "config_hash"]
+__all__ = ["DesignResult", "SweepStore", "config_hash", "read_store"]
 
 
 @dataclass(frozen=True)
@@ -153,3 +153,12 @@ class SweepStore:
 
     def close(self) -> None:
         self.con.close()
+
+
+def read_store(path: str | Path) -> tuple[dict, list[dict]]:
+    """(meta, designs) of the store at ``path``, opened and closed again (:meth:`SweepStore.designs`)."""
+    st = SweepStore.open(path)
+    try:
+        return st.meta(), st.designs()
+    finally:
+        st.close()
