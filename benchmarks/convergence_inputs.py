@@ -25,10 +25,6 @@ from cagekit.design.executors import run_items  # noqa: E402
 from cagekit.design.planar import score_planar_batch  # noqa: E402
 from cagekit.design.store import SweepStore  # noqa: E402
 
-N_JOINTS = {t: len(t) for t in ("R", "P", "RR", "RP", "PR", "PP", "RRR", "RRP", "RPR", "PRR", "RPP", "PRP", "PPR",
-                                 "PPP")}
-
-
 def _score(arg):
     (did, params), config = arg
     t = time.perf_counter()
@@ -68,9 +64,9 @@ def main() -> None:
     topos = a.topologies.split(",") if a.topologies else sorted(best)
     items = []
     for t in topos:
-        for k in (a.levels if N_JOINTS[t] == 3 else a.levels_2):
+        for k in (a.levels if len(t) == 3 else a.levels_2):
             items.append(((best[t]["id"], best[t]["params"]), {**config, "per_joint": k}))
-    items.sort(key=lambda it: -it[1]["per_joint"] ** N_JOINTS[it[0][1]["topology"]])  # longest first
+    items.sort(key=lambda it: -it[1]["per_joint"] ** len(it[0][1]["topology"]))  # longest first
     rows = []
     t0 = time.perf_counter()
     for _, r in run_items(_score, items, workers=a.workers):

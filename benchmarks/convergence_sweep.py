@@ -25,6 +25,7 @@ import argparse
 import json
 import os
 import time
+from functools import partial
 
 os.environ.setdefault("NUMBA_NUM_THREADS", "1")
 
@@ -50,14 +51,9 @@ def candidates(designs: list[dict], per_topology: int, top: int) -> list[dict]:
 def rescore(cands: list[dict], config: dict, workers: int) -> dict[str, float]:
     items = [[(d["id"], d["params"])] for d in cands]
     out = {}
-    for i, res in run_items(_score, [(it, config) for it in items], workers=workers):
+    for _, res in run_items(partial(score_planar_batch, config=config), items, workers=workers):
         out[res[0].id] = res[0].score
     return out
-
-
-def _score(arg):
-    batch, config = arg
-    return score_planar_batch(batch, config)
 
 
 def summary(scores: dict[str, float], topo: dict[str, str]) -> dict:

@@ -14,6 +14,7 @@ import argparse
 import json
 import os
 import time
+from functools import partial
 
 os.environ.setdefault("NUMBA_NUM_THREADS", "1")
 
@@ -22,11 +23,6 @@ import numpy as np  # noqa: E402
 from cagekit.design.executors import run_items  # noqa: E402
 from cagekit.design.planar import score_planar_batch  # noqa: E402
 from cagekit.design.store import SweepStore  # noqa: E402
-
-
-def _score(arg):
-    batch, config = arg
-    return score_planar_batch(batch, config)
 
 
 def main() -> None:
@@ -44,7 +40,8 @@ def main() -> None:
     stored = {d["id"]: d["score"] for d in pick}
     t0 = time.perf_counter()
     new = {}
-    for _, res in run_items(_score, [([(d["id"], d["params"])], config) for d in pick], workers=a.workers):
+    for _, res in run_items(partial(score_planar_batch, config=config), [[(d["id"], d["params"])] for d in pick],
+                            workers=a.workers):
         new[res[0].id] = res[0].score
     diffs = {i: abs(new[i] - stored[i]) for i in stored}
     worst = max(diffs, key=lambda i: diffs[i])

@@ -32,7 +32,7 @@ def run(args) -> int:
     summary: dict = {}
     if args.planar:
         meta, rows = read_store(args.planar)
-        s = planar_summary(args.planar, 0.0)
+        s = planar_summary(rows, 0.0)
         s.pop("elapsed_s")
         summary["planar"] = s
         planar_design_space(rows, meta["config"], out / "planar_design_space.png")

@@ -48,11 +48,8 @@ def register(sub) -> None:
     p.set_defaults(func=lambda a: (p.print_help(), 2)[1])
 
 
-def planar_summary(store_path, elapsed: float) -> dict:
-    """The summary JSON of a planar sweep, read back from its store."""
-    from cagekit.design.store import read_store
-
-    _, rows = read_store(store_path)
+def planar_summary(rows: list[dict], elapsed: float) -> dict:
+    """The summary JSON of a planar sweep from its stored designs (:func:`cagekit.design.store.read_store`)."""
     by: dict = {}
     best = None
     for r in rows:
@@ -74,6 +71,7 @@ def run_planar(args) -> int:
     import time
 
     from cagekit.design.planar import load_planar_config, score_planar_batch
+    from cagekit.design.store import read_store
     from cagekit.design.sweep import run_sweep
     from cagekit.errors import UserError
 
@@ -94,7 +92,7 @@ def run_planar(args) -> int:
     run_sweep("planar-asymmetric" if cfg.asymmetric else "planar", designs, scorer, args.out, cfg.to_dict(),
               workers=args.workers, scheduler=args.scheduler, resume=args.resume, batch_size=args.batch_size,
               progress=not args.no_progress, limit=args.limit)
-    summary = planar_summary(args.out, time.perf_counter() - t0)
+    summary = planar_summary(read_store(args.out)[1], time.perf_counter() - t0)
     if args.json:
         print(json.dumps(summary))
     else:
