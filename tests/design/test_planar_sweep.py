@@ -15,6 +15,8 @@ nx: 8
 ny: 4
 nbeta: 2
 per_joint: 3
+refine_top: 2
+refine_levels: {"1": 5, "2": 5, "3": 4}
 """
 
 
@@ -42,10 +44,12 @@ def test_summary_contract(sweeps):
     s = outs[1][1]
     # R: 2 p; RR: 2 p x 1 d; RP: 2 p x 1 d x 2 phi
     assert s["designs"] == 2 + 2 + 4
-    assert set(s) == {"designs", "elapsed_s", "best", "by_topology"}
+    assert set(s) == {"designs", "elapsed_s", "best", "by_topology", "refine"}
     assert set(s["best"]) == {"id", "topology", "p", "d", "phi", "H"}
     assert set(s["by_topology"]) == {"R", "RR", "RP"}
     assert s["by_topology"]["RP"]["designs"] == 4
+    # The refinement stage: the 2 best screened designs of each topology (R and RR have only 2).
+    assert s["refine"] == {"designs": 6, "top": 2, "per_joint": {"1": 5, "2": 5, "3": 4}}
     assert s["best"]["H"] == max(v["best_H"] for v in s["by_topology"].values())
     # A single-link finger cannot cage anything: H is 0 for every R design (SPEC section 3).
     assert s["by_topology"]["R"]["best_H"] == 0.0

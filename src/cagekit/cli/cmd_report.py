@@ -32,15 +32,22 @@ def run(args) -> int:
     summary: dict = {}
     if args.planar:
         meta, rows = read_store(args.planar)
-        s = planar_summary(rows, 0.0)
+        rmeta, refined = read_store(args.planar, "refine")
+        s = planar_summary(rows, 0.0, refined, rmeta.get("config"))
         s.pop("elapsed_s")
         summary["planar"] = s
         planar_design_space(rows, meta["config"], out / "planar_design_space.png")
         lines += ["## Planar design space", "", f"{s['designs']} designs from `{args.planar}`.", "",
-                  "![planar design space](planar_design_space.png)", "", "| topology | designs | best H | best design |",
-                  "| --- | --- | --- | --- |"]
-        for t, v in s["by_topology"].items():
-            lines.append(f"| {t} | {v['designs']} | {v['best_H']:.5g} | `{v['best_id']}` |")
+                  "![planar design space](planar_design_space.png)", ""]
+        if refined:
+            lines += [f"Refinement stage: the {s['refine']['top']} best screened designs of each topology re-scored "
+                      f"with {s['refine']['per_joint']} set points per joint (by joints per finger); the best H "
+                      "below is the refined one (the figure shows the screening).", ""]
+        lines += ["| topology | designs | best H | best design |", "| --- | --- | --- | --- |"]
+        order = sorted(s["by_topology"].items(), key=lambda kv: -(kv[1]["best_H"] or 0.0))
+        for t, v in order:
+            H = "n/a" if v["best_H"] is None else f"{v['best_H']:.5g}"
+            lines.append(f"| {t} | {v['designs']} | {H} | `{v['best_id']}` |")
         lines.append("")
     if args.passive:
         meta, rows = read_store(args.passive)

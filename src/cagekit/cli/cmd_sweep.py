@@ -29,7 +29,10 @@ def register(sub) -> None:
     pl.add_argument("--topologies", default=None, help="comma-separated subset, e.g. RR,RRR,PRR (default all 14)")
     pl.add_argument("--config", default=None, help="YAML file overriding study settings (p_values, d_values, "
                                                   "phi_values, objects, nx, ny, nbeta, per_joint)")
-    pl.add_argument("--per-joint", type=int, default=None, help="set points per joint (default 4)")
+    pl.add_argument("--per-joint", type=int, default=None, help="set points per joint of the screening (default 4)")
+    pl.add_argument("--refine-top", type=int, default=None, metavar="K",
+                    help="re-score the K best screened designs of each topology with finer inputs (refine_levels; "
+                         "default 3; 0: no refinement stage)")
     pl.add_argument("--asymmetric", action="store_true", help="sweep pairs of different finger designs")
     _common(pl)
     pl.set_defaults(func=run_planar, batch_size=2)
@@ -48,8 +51,8 @@ def register(sub) -> None:
     p.set_defaults(func=lambda a: (p.print_help(), 2)[1])
 
 
-def planar_summary(rows: list[dict], elapsed: float) -> dict:
-    """The summary JSON of a planar sweep from its stored designs (:func:`cagekit.design.store.read_store`)."""
+def _bests(rows: list[dict]) -> tuple[dict, dict | None]:
+    """({topology: {"designs", "best_H", "best_id"}}, best row) of stored designs (ties: first id)."""
     by: dict = {}
     best = None
     for r in rows:
@@ -61,9 +64,30 @@ def planar_summary(rows: list[dict], elapsed: float) -> dict:
             e["best_H"], e["best_id"] = H, r["id"]
         if H is not None and (best is None or H > best["score"]):
             best = r
+    return by, best
+
+
+def planar_summary(rows: list[dict], elapsed: float, refined: list[dict] | None = None,
+                   refine_config: dict | None = None) -> dict:
+    """The summary JSON of a planar sweep from its stored designs (:func:`cagekit.design.store.read_store`).
+
+    With refinement-stage rows, ``best`` and each topology's ``best_H`` / ``best_id`` come from the
+    refined scores; the screening's are kept as ``screen_best_H`` / ``screen_best_id``, and
+    ``refine`` gives the stage's settings and size.
+    """
+    by, best = _bests(rows)
+    if refined:
+        rby, best = _bests(refined)
+        for t, e in by.items():
+            r = rby.get(t, {"best_H": None, "best_id": None})
+            e.update({"screen_best_H": e["best_H"], "screen_best_id": e["best_id"], "best_H": r["best_H"],
+                      "best_id": r["best_id"]})
     out = {"designs": len(rows), "elapsed_s": round(elapsed, 3), "best": None, "by_topology": by}
     if best is not None:
         out["best"] = {"id": best["id"], **best["params"], "H": best["score"]}
+    if refined:
+        out["refine"] = {"designs": len(refined), "top": (refine_config or {}).get("refine_top"),
+                         "per_joint": (refine_config or {}).get("per_joint")}
     return out
 
 
@@ -76,8 +100,10 @@ def run_planar(args) -> int:
     from cagekit.errors import UserError
 
     topo = tuple(t.strip().upper() for t in args.topologies.split(",")) if args.topologies else None
+    if args.refine_top is not None and args.refine_top < 0:
+        raise UserError("must be >= 0 (0: no refinement stage)", source="--refine-top")
     cfg = load_planar_config(args.config, topologies=topo, per_joint=args.per_joint,
-                             asymmetric=True if args.asymmetric else None)
+                             asymmetric=True if args.asymmetric else None, refine_top=args.refine_top)
     if args.workers is not None and args.workers < 1:
         raise UserError("must be >= 1", source="--workers")
     if cfg.asymmetric:
@@ -89,15 +115,31 @@ def run_planar(args) -> int:
         designs = [(d.id, d.params()) for d in cfg.designs()]
         scorer = score_planar_batch
     t0 = time.perf_counter()
-    run_sweep("planar-asymmetric" if cfg.asymmetric else "planar", designs, scorer, args.out, cfg.to_dict(),
-              workers=args.workers, scheduler=args.scheduler, resume=args.resume, batch_size=args.batch_size,
-              progress=not args.no_progress, limit=args.limit)
-    summary = planar_summary(read_store(args.out)[1], time.perf_counter() - t0)
+    run = dict(workers=args.workers, scheduler=args.scheduler, resume=args.resume, batch_size=args.batch_size,
+               progress=not args.no_progress)
+    first = run_sweep("planar-asymmetric" if cfg.asymmetric else "planar", designs, scorer, args.out, cfg.to_dict(),
+                      limit=args.limit, **run)
+    rows = read_store(args.out)[1]
+    refined, rconf = None, None
+    left = None if args.limit is None else args.limit - first.computed
+    # The refinement stage needs the whole screening (its candidates are each topology's best).
+    if not cfg.asymmetric and cfg.refine_top > 0 and len(rows) == len(designs) and (left is None or left > 0):
+        from cagekit.design.refine import candidates
+
+        rconf = cfg.refine_dict()
+        run["resume"] = True  # the file exists now; the stage itself is new or resumed under its own hash
+        run_sweep("planar", candidates(rows, cfg.refine_top), scorer, args.out, rconf, limit=left, stage="refine",
+                  **run)
+        refined = read_store(args.out, "refine")[1]
+    summary = planar_summary(rows, time.perf_counter() - t0, refined, rconf)
     if args.json:
         print(json.dumps(summary))
     else:
         b = summary["best"]
         print(f"{summary['designs']} designs in {args.out} ({summary['elapsed_s']:.1f} s)")
+        if "refine" in summary:
+            print(f"refined: {summary['refine']['designs']} designs with {summary['refine']['per_joint']} set points "
+                  "per joint (by joints per finger)")
         if b:
             print(f"best: {b['id']}  H = {b['H']:.6g}")
     return 0

@@ -5,7 +5,8 @@ Objects: five circles and five squares whose size (circle diameter, square side)
 Poses: a fixed 24 x 12 grid of positions in front of the hand, x in [-1, 1], y in [1/12, 1] (finger
 length 1), the same for every design so that scores compare; poses whose object intersects the
 palm (or an open finger) are excluded.  Actuation inputs: ``per_joint`` set points over each
-joint's range, Cartesian product.
+joint's range, Cartesian product (the screening); then the refinement stage re-scores each
+topology's best screened designs with finer inputs (:mod:`cagekit.design.refine`).
 """
 
 from __future__ import annotations
@@ -16,6 +17,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from cagekit.design.refine import DEFAULT_LEVELS, check_levels, per_joint_for, refine_config
 from cagekit.design.store import DesignResult
 from cagekit.design.topologies import D_VALUES, P_VALUES, PHI_VALUES, TOPOLOGIES, PlanarDesign, planar_designs
 from cagekit.errors import UserError
@@ -47,12 +49,23 @@ class PlanarConfig:
     #: joint) on grid values.  docs/design.md checks that the ranking does not change with finer
     #: grids and more set points.
     engine_sizes: dict = field(default_factory=lambda: {"1": [257], "2": [49, 25], "3": [25, 13, 13]})
+    #: The refinement stage (:mod:`cagekit.design.refine`): the ``refine_top`` best screened designs
+    #: of each topology re-scored with ``refine_levels`` set points per joint (by joints per finger);
+    #: 0 skips it.  Symmetric sweeps only.
+    refine_top: int = 3
+    refine_levels: dict = field(default_factory=lambda: dict(DEFAULT_LEVELS))
 
     def to_dict(self) -> dict:
-        return {k: (list(v) if isinstance(v, tuple) else v) for k, v in self.__dict__.items()}
+        """The screening configuration (hashed into the store; the refinement stage has its own)."""
+        return {k: (list(v) if isinstance(v, tuple) else v) for k, v in self.__dict__.items()
+                if k not in ("refine_top", "refine_levels")}
+
+    def refine_dict(self) -> dict:
+        """The configuration of the refinement stage."""
+        return refine_config(self.to_dict(), self.refine_levels, self.refine_top)
 
     def __hash__(self) -> int:
-        return hash(json.dumps(self.to_dict(), sort_keys=True))
+        return hash(json.dumps(self.refine_dict(), sort_keys=True))
 
     def designs(self) -> list[PlanarDesign]:
         return planar_designs(self.topologies, self.p_values, self.d_values, self.phi_values)
@@ -76,6 +89,12 @@ def load_planar_config(path: str | None, **overrides) -> PlanarConfig:
     for k in ("nx", "ny", "nbeta", "per_joint"):
         if k in data and (not isinstance(data[k], int) or isinstance(data[k], bool) or data[k] < 1):
             raise UserError(f"must be a positive integer, got {data[k]!r}", source=src, field=k)
+    if "refine_top" in data and (not isinstance(data["refine_top"], int) or isinstance(data["refine_top"], bool)
+                                 or data["refine_top"] < 0):
+        raise UserError(f"must be an integer >= 0 (0: no refinement stage), got {data['refine_top']!r}", source=src,
+                        field="refine_top")
+    if "refine_levels" in data:
+        data["refine_levels"] = check_levels(data["refine_levels"], src)
     for k in ("p_values", "d_values", "phi_values"):
         for v in data.get(k, ()):
             if not isinstance(v, (int, float)) or not math.isfinite(v):
@@ -109,7 +128,7 @@ def score_hand(design_id: str, params: dict, hand, config: dict) -> DesignResult
 
     objs = [parse_object(o) for o in config["objects"]]
     sizes = [tuple(config["engine_sizes"][str(f.n_joints)]) for f in hand.fingers]
-    sps = setpoint_grid(hand, config["per_joint"])
+    sps = setpoint_grid(hand, per_joint_for(config["per_joint"], hand))
     scores = []
     for o in objs:
         g = study_grid(o, config["nx"], config["ny"], config["nbeta"])

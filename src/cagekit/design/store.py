@@ -6,6 +6,10 @@ Tables::
     designs(id TEXT PRIMARY KEY, params TEXT, score REAL, extra TEXT)
     results(design_id TEXT, item TEXT, values_json TEXT, PRIMARY KEY(design_id, item))
 
+A second *stage* of the same study (the planar sweep's refinement, :mod:`cagekit.design.refine`)
+lives in the same file under a prefix: tables ``refine_designs`` and ``refine_results``, meta keys
+``refine_kind``, ``refine_config``, ``refine_config_hash``.
+
 A design's rows (its per-object results and its score) are written in one transaction, so a killed
 sweep never holds half a design.  WAL journaling keeps readers and the writer apart.
 """
@@ -21,7 +25,10 @@ from pathlib import Path
 
 from cagekit.errors import UserError
 
-__all__ = ["DesignResult", "SweepStore", "config_hash", "read_store"]
+__all__ = ["DesignResult", "STAGES", "SweepStore", "config_hash", "read_store"]
+
+#: The stages a sweep file can hold: the sweep itself ("") and the planar sweep's refinement.
+STAGES = ("", "refine")
 
 
 @dataclass(frozen=True)
@@ -54,57 +61,76 @@ def _finite(x):
 class SweepStore:
     """An open SQLite store.  Use :meth:`create` for a new sweep and :meth:`open` to resume or read."""
 
-    def __init__(self, path: Path, con: sqlite3.Connection):
+    def __init__(self, path: Path, con: sqlite3.Connection, stage: str = ""):
+        if stage not in STAGES:
+            raise ValueError(f"unknown stage {stage!r}; allowed: {STAGES}")
         self.path = path
         self.con = con
+        self.stage = stage
+        self._p = f"{stage}_" if stage else ""
 
     @classmethod
-    def create(cls, path: str | Path, kind: str, config: dict, *, resume: bool = False) -> "SweepStore":
-        """Create a store, or reopen it when ``resume`` (the configuration must match)."""
+    def create(cls, path: str | Path, kind: str, config: dict, *, resume: bool = False,
+               stage: str = "") -> "SweepStore":
+        """Create a store (or a further ``stage`` in an existing one), or reopen it when ``resume``.
+
+        Resuming needs the same kind and configuration (hash).  A later stage is created in the
+        file of the first; creating one that exists needs ``resume`` too.
+        """
         from cagekit import __version__
 
         path = Path(path)
-        exists = path.exists() and path.stat().st_size > 0
+        on_disk = path.exists() and path.stat().st_size > 0
+        if stage and not on_disk:
+            raise UserError(f"the {stage} stage needs the sweep's first stage in this file", source=str(path))
+        con = cls._connect(path)
+        store = cls(path, con, stage)
+        p = store._p
+        exists = on_disk and (not stage or f"{p}config_hash" in dict(con.execute("SELECT key, value FROM meta")))
         if exists and not resume:
+            con.close()
             raise UserError("already exists; pass --resume to continue that sweep, or choose another --out",
                             source=str(path))
-        con = cls._connect(path)
-        store = cls(path, con)
         h = config_hash(config)
         if exists:
             meta = store.meta()
             if meta.get("kind") != kind or meta.get("config_hash") != h:
-                raise UserError(f"holds a different sweep (kind {meta.get('kind')!r}, config hash "
-                                f"{meta.get('config_hash')}); resume needs the same inputs (kind {kind!r}, hash {h})",
-                                source=str(path))
+                con.close()
+                raise UserError(f"holds a different sweep{' ' + stage + ' stage' if stage else ''} (kind "
+                                f"{meta.get('kind')!r}, config hash {meta.get('config_hash')}); resume needs the same "
+                                f"inputs (kind {kind!r}, hash {h})", source=str(path))
             return store
         with con:
             con.executescript(
-                """
+                f"""
                 CREATE TABLE IF NOT EXISTS meta(key TEXT PRIMARY KEY, value TEXT);
-                CREATE TABLE IF NOT EXISTS designs(id TEXT PRIMARY KEY, params TEXT NOT NULL, score REAL,
-                                                   extra TEXT);
-                CREATE TABLE IF NOT EXISTS results(design_id TEXT NOT NULL, item TEXT NOT NULL,
-                                                   values_json TEXT NOT NULL, PRIMARY KEY(design_id, item));
+                CREATE TABLE IF NOT EXISTS {p}designs(id TEXT PRIMARY KEY, params TEXT NOT NULL, score REAL,
+                                                      extra TEXT);
+                CREATE TABLE IF NOT EXISTS {p}results(design_id TEXT NOT NULL, item TEXT NOT NULL,
+                                                      values_json TEXT NOT NULL, PRIMARY KEY(design_id, item));
                 """
             )
             con.executemany("INSERT OR REPLACE INTO meta VALUES (?, ?)",
-                            [("kind", kind), ("config", json.dumps(config, sort_keys=True, default=str)),
-                             ("config_hash", h), ("version", __version__)])
+                            [(f"{p}kind", kind), (f"{p}config", json.dumps(config, sort_keys=True, default=str)),
+                             (f"{p}config_hash", h), (f"{p}version", __version__)])
         return store
 
     @classmethod
-    def open(cls, path: str | Path) -> "SweepStore":
+    def open(cls, path: str | Path, stage: str = "") -> "SweepStore":
         path = Path(path)
         if not path.is_file():
             raise UserError("sweep results file not found", source=str(path))
         try:
             con = cls._connect(path)
-            store = cls(path, con)
+            store = cls(path, con, stage)
             store.meta()
         except sqlite3.DatabaseError as exc:
             raise UserError(f"not a cagekit sweep database ({exc})", source=str(path)) from None
         return store
+
+    def has_stage(self) -> bool:
+        """Whether this store's stage was created (always true for the first stage of a sweep file)."""
+        return not self.stage or f"{self._p}config_hash" in dict(self.con.execute("SELECT key, value FROM meta"))
 
     @staticmethod
     def _connect(path: Path) -> sqlite3.Connection:
@@ -114,37 +140,48 @@ class SweepStore:
         return con
 
     def meta(self) -> dict:
-        rows = self.con.execute("SELECT key, value FROM meta").fetchall()
-        out = dict(rows)
+        """This stage's meta: kind, config (parsed), config_hash, version."""
+        rows = dict(self.con.execute("SELECT key, value FROM meta").fetchall())
+        p = self._p
+        stages = [f"{s}_" for s in STAGES if s]
+        out = ({k[len(p):]: v for k, v in rows.items() if k.startswith(p)} if p else
+               {k: v for k, v in rows.items() if not any(k.startswith(q) for q in stages)})
         if "config" in out:
             out["config"] = json.loads(out["config"])
         return out
 
     def done_ids(self) -> set[str]:
-        return {r[0] for r in self.con.execute("SELECT id FROM designs")}
+        if not self.has_stage():
+            return set()
+        return {r[0] for r in self.con.execute(f"SELECT id FROM {self._p}designs")}
 
     def write(self, results: Iterable[DesignResult]) -> int:
         """Write a batch of designs in one transaction; returns the number written."""
         results = list(results)
         with self.con:
             for r in results:
-                self.con.execute("INSERT OR REPLACE INTO designs VALUES (?, ?, ?, ?)",
+                self.con.execute(f"INSERT OR REPLACE INTO {self._p}designs VALUES (?, ?, ?, ?)",
                                  (r.id, json.dumps(_finite(r.params), sort_keys=True),
                                   None if r.score != r.score else float(r.score),
                                   json.dumps(_finite(r.extra), sort_keys=True)))
                 self.con.executemany(
-                    "INSERT OR REPLACE INTO results VALUES (?, ?, ?)",
+                    f"INSERT OR REPLACE INTO {self._p}results VALUES (?, ?, ?)",
                     [(r.id, item, json.dumps(_finite(v), sort_keys=True)) for item, v in r.items.items()],
                 )
         return len(results)
 
     def designs(self) -> list[dict]:
-        """All scored designs, ordered by id: dicts with id, params, score, extra."""
-        rows = self.con.execute("SELECT id, params, score, extra FROM designs ORDER BY id").fetchall()
+        """All scored designs, ordered by id: dicts with id, params, score, extra (none for a missing stage)."""
+        if not self.has_stage():
+            return []
+        rows = self.con.execute(f"SELECT id, params, score, extra FROM {self._p}designs ORDER BY id").fetchall()
         return [{"id": i, "params": json.loads(p), "score": s, "extra": json.loads(e or "{}")} for i, p, s, e in rows]
 
     def results(self) -> list[tuple[str, str, dict]]:
-        rows = self.con.execute("SELECT design_id, item, values_json FROM results ORDER BY design_id, item").fetchall()
+        if not self.has_stage():
+            return []
+        rows = self.con.execute(f"SELECT design_id, item, values_json FROM {self._p}results "
+                                "ORDER BY design_id, item").fetchall()
         return [(d, i, json.loads(v)) for d, i, v in rows]
 
     def dump(self) -> dict:
@@ -155,9 +192,12 @@ class SweepStore:
         self.con.close()
 
 
-def read_store(path: str | Path) -> tuple[dict, list[dict]]:
-    """(meta, designs) of the store at ``path``, opened and closed again (:meth:`SweepStore.designs`)."""
-    st = SweepStore.open(path)
+def read_store(path: str | Path, stage: str = "") -> tuple[dict, list[dict]]:
+    """(meta, designs) of a stage of the store at ``path``, opened and closed again (:meth:`SweepStore.designs`).
+
+    A stage that was never created gives ({}, []).
+    """
+    st = SweepStore.open(path, stage)
     try:
         return st.meta(), st.designs()
     finally:

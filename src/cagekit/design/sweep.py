@@ -38,7 +38,7 @@ def _batches(seq: Sequence, size: int) -> list:
 def run_sweep(kind: str, designs: Sequence[tuple[str, dict]], score_batch: Callable[..., list[DesignResult]],
               out: str | Path, config: dict, *, workers: int | None = None, scheduler: str | None = None,
               resume: bool = False, batch_size: int = 8, progress: bool = True,
-              limit: int | None = None) -> SweepSummary:
+              limit: int | None = None, stage: str = "") -> SweepSummary:
     """Score ``designs`` with ``score_batch(batch, config)`` and store them in SQLite at ``out``.
 
     Parameters
@@ -53,11 +53,14 @@ def run_sweep(kind: str, designs: Sequence[tuple[str, dict]], score_batch: Calla
         Everything besides the design that the score depends on; hashed, and checked on resume.
     limit : int, optional
         Stop after this many new designs (useful to split a long sweep over sessions).
+    stage : str
+        A further stage of the sweep in ``out`` (:data:`cagekit.design.store.STAGES`), e.g. the
+        planar refinement; its own configuration and resume.
     """
     from cagekit.progress import progress_bar
 
     t0 = time.perf_counter()
-    store = SweepStore.create(out, kind, config, resume=resume)
+    store = SweepStore.create(out, kind, config, resume=resume, stage=stage)
     try:
         done = store.done_ids()
         todo = [d for d in designs if d[0] not in done]
@@ -67,7 +70,7 @@ def run_sweep(kind: str, designs: Sequence[tuple[str, dict]], score_batch: Calla
         fn = partial(score_batch, config=config)
         computed = 0
         with progress_bar(disable=not progress) as bar:
-            task = bar.add_task(f"{kind} sweep", total=already + len(todo), completed=already)
+            task = bar.add_task(f"{kind} {stage or 'sweep'}", total=already + len(todo), completed=already)
             # Test hook: a pause per batch lets the kill-and-resume test interrupt mid-sweep.
             delay = float(os.environ.get("CAGEKIT_SWEEP_DELAY_S", "0") or 0)
             for _, res in run_items(fn, _batches(todo, batch_size), workers=workers, scheduler=scheduler):

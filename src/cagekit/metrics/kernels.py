@@ -131,7 +131,11 @@ def radius2(S, counts, tol_rel, maxit):
     nc = 0
     for a in range(8):
         ang = a * math.pi / 4.0
-        support(S, counts, math.cos(ang), math.sin(ang), 0.0, p)
+        ux = math.cos(ang)
+        uy = math.sin(ang)
+        support(S, counts, ux, uy, 0.0, p)
+        if ux * p[0] + uy * p[1] <= tol:
+            return 0.0, OK  # h(u) <= tol bounds the radius: the origin is not strictly inside
         dup = False
         for q in range(nc):
             if abs(C[q, 0] - p[0]) <= tol and abs(C[q, 1] - p[1]) <= tol:
@@ -298,6 +302,8 @@ def radius3(S, counts, tol_rel, maxit):
     p = np.empty(3)
     for a in range(_DIRS3.shape[0]):
         support(S, counts, _DIRS3[a, 0], _DIRS3[a, 1], _DIRS3[a, 2], p)
+        if _DIRS3[a, 0] * p[0] + _DIRS3[a, 1] * p[1] + _DIRS3[a, 2] * p[2] <= tol:
+            return 0.0, OK  # h(u) <= tol bounds the radius: the origin is not strictly inside
         dup = False
         for q in range(nv):
             if abs(Vx[q, 0] - p[0]) <= tol and abs(Vx[q, 1] - p[1]) <= tol and abs(Vx[q, 2] - p[2]) <= tol:

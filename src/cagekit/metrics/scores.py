@@ -313,7 +313,11 @@ def field_scores(field, *, containment: bool = True, u_max: float | None = None,
     radius = np.full(grid.size, np.nan)
     cage = np.full(grid.size, np.nan)
     radius[todo] = _plain_radius(field, vecs)
-    cage[todo] = _cage_radius(field, vecs, pts, poses, containment)
+    # s <= 1 puts the scaled set inside conv({0} and the unscaled set), so r_cage <= r: r = 0 gives 0.
+    cage[todo] = 0.0
+    live = np.flatnonzero(radius[todo] > 0.0)
+    cage[todo[live]] = _cage_radius(field, [v[:, live] for v in vecs], [p[:, live] for p in pts], poses[live],
+                                    containment)
     if partner is not None:
         radius[partner[todo]] = radius[todo]
         cage[partner[todo]] = cage[todo]

@@ -1,0 +1,72 @@
+"""The refinement stage of a planar sweep: each topology's best screened designs, re-scored with finer inputs.
+
+H rises with the actuation-input resolution, roughly first order in the input spacing and at a
+different rate for each topology (docs/design.md, "Convergence"): the screening resolution (4 set
+points per joint, which keeps the full sweep within its time budget) finds the good designs of each
+topology, but the middle of the topology ranking moves under refinement.  The refinement stage
+therefore re-scores the ``top`` best screened designs of every topology with more set points per
+joint, chosen by the number of joints per finger (:data:`DEFAULT_LEVELS`), and ranks the topologies
+and picks the best design from those scores.  docs/design.md checks that this ranking and best
+design do not change when the refinement levels are refined again.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+
+from cagekit.errors import UserError
+
+__all__ = ["DEFAULT_LEVELS", "DEFAULT_TOP", "candidates", "check_levels", "per_joint_for", "refine_config"]
+
+#: Set points per joint of the refinement stage, by joints per finger.
+DEFAULT_LEVELS = {"1": 25, "2": 13, "3": 7}
+#: Designs per topology carried from the screening into the refinement stage.
+DEFAULT_TOP = 3
+
+
+def candidates(rows: list[dict], top: int) -> list[tuple[str, dict]]:
+    """The ``top`` best screened designs of each topology, as (id, params), in a stable order.
+
+    ``rows`` are stored designs (:func:`cagekit.design.store.read_store`); a design without a score
+    ranks last; ties go by id.
+    """
+    by: dict[str, list[dict]] = {}
+    for r in rows:
+        by.setdefault(r["params"]["topology"], []).append(r)
+    out = []
+    for t in sorted(by):
+        ranked = sorted(by[t], key=lambda r: (r["score"] is None, -(r["score"] or 0.0), r["id"]))
+        out.extend((r["id"], r["params"]) for r in ranked[:top])
+    return out
+
+
+def check_levels(levels, source: str = "--config", field: str = "refine_levels") -> dict:
+    """``levels`` as {"1": int, "2": int, "3": int} (set points per joint by joints per finger)."""
+    if not isinstance(levels, Mapping):
+        raise UserError(f"must be a mapping of joints per finger to set points per joint, e.g. {DEFAULT_LEVELS}",
+                        source=source, field=field)
+    out = {}
+    for k in ("1", "2", "3"):
+        v = levels.get(k, levels.get(int(k)))
+        if not isinstance(v, int) or isinstance(v, bool) or v < 2:
+            raise UserError(f"needs an integer >= 2 for {k}-joint fingers, got {v!r}", source=source, field=field)
+        out[k] = v
+    extra = sorted(str(k) for k in levels if str(k) not in out)
+    if extra:
+        raise UserError(f"unknown joint count(s) {', '.join(extra)}; allowed: 1, 2, 3", source=source, field=field)
+    return out
+
+
+def per_joint_for(per_joint, hand) -> int:
+    """Set points per joint of ``hand``: ``per_joint`` itself, or its entry for the hand's joints per finger."""
+    if not isinstance(per_joint, Mapping):
+        return int(per_joint)
+    counts = {f.n_joints for f in hand.fingers}
+    if len(counts) != 1:
+        raise UserError(f"set points by joint count need fingers of one joint count; {hand.name!r} has {sorted(counts)}")
+    return int(per_joint[str(counts.pop())])
+
+
+def refine_config(config: dict, levels: Mapping, top: int) -> dict:
+    """The configuration of the refinement stage of the screening ``config`` (hashed into its store)."""
+    return {**config, "per_joint": dict(levels), "refine_top": int(top)}
