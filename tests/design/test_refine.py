@@ -142,3 +142,14 @@ def test_resume_across_the_stages_matches_the_uninterrupted_run(full, tmp_path):
 def test_refine_top_must_be_non_negative(tmp_path):
     r = _run("sweep", "planar", "--topologies", "R", "--refine-top", "-1", "--out", str(tmp_path / "x.sqlite"))
     assert r.returncode == 2 and "--refine-top" in r.stderr and "Traceback" not in r.stderr
+
+
+def test_export_writes_the_refinement_stage(full, tmp_path):
+    import csv
+
+    _, out, s = full
+    assert _run("sweep", "export", str(out), "--refine", "--out", str(tmp_path / "r.csv")).returncode == 0
+    rows = list(csv.DictReader(open(tmp_path / "r.csv")))
+    assert sorted(r["id"] for r in rows) == sorted(s["by_topology"][t]["best_id"] for t in ("RR", "RP"))
+    assert {r["id"]: float(r["score"]) for r in rows} == {s["by_topology"][t]["best_id"]: s["by_topology"][t]["best_H"]
+                                                         for t in ("RR", "RP")}

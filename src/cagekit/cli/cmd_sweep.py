@@ -25,10 +25,14 @@ def register(sub) -> None:
     s = p.add_subparsers(dest="sweep_kind", metavar="KIND")
     pl = s.add_parser("planar", help="planar two-finger topologies scored with the caging manipulability H",
                       description="Sweep the symmetric planar hand designs of SPEC section 7 (14 topologies, "
-                                  "p, d, phi) and score each with H over 5 circles and 5 squares.")
+                                  "p, d, phi) and score each with H over 5 circles and 5 squares (the screening, "
+                                  "4 set points per joint); then re-score the 3 best designs of each topology with "
+                                  "finer inputs (the refinement stage: 25 / 13 / 7 set points per joint for fingers "
+                                  "of 1 / 2 / 3 joints), which ranks the topologies and picks the best design.")
     pl.add_argument("--topologies", default=None, help="comma-separated subset, e.g. RR,RRR,PRR (default all 14)")
     pl.add_argument("--config", default=None, help="YAML file overriding study settings (p_values, d_values, "
-                                                  "phi_values, objects, nx, ny, nbeta, per_joint)")
+                                                  "phi_values, objects, nx, ny, nbeta, per_joint, refine_top, "
+                                                  "refine_levels)")
     pl.add_argument("--per-joint", type=int, default=None, help="set points per joint of the screening (default 4)")
     pl.add_argument("--refine-top", type=int, default=None, metavar="K",
                     help="re-score the K best screened designs of each topology with finer inputs (refine_levels; "
@@ -46,6 +50,7 @@ def register(sub) -> None:
                       epilog="example: cagekit sweep export planar.sqlite --out planar.csv")
     ex.add_argument("store", help="SQLite results file of a sweep")
     ex.add_argument("--out", required=True, help="CSV file to write")
+    ex.add_argument("--refine", action="store_true", help="write the planar refinement stage instead of the screening")
     ex.add_argument("--json", action="store_true", help="print {\"rows\": N, \"out\": PATH} on stdout")
     ex.set_defaults(func=run_export)
     p.set_defaults(func=lambda a: (p.print_help(), 2)[1])
@@ -148,6 +153,6 @@ def run_planar(args) -> int:
 def run_export(args) -> int:
     from cagekit.design.export import write_csv
 
-    n = write_csv(args.store, args.out)
+    n = write_csv(args.store, args.out, "refine" if args.refine else "")
     print(json.dumps({"rows": n, "out": str(args.out)}) if args.json else f"{n} designs written to {args.out}")
     return 0

@@ -39,9 +39,12 @@ def sweep_table(designs: list[dict]) -> tuple[list[str], list[list[str]]]:
     return header, rows
 
 
-def write_csv(store_path: str | Path, out: str | Path) -> int:
-    """Write the designs of the store at ``store_path`` to the CSV file ``out``; returns the row count."""
-    header, rows = sweep_table(read_store(store_path)[1])
+def write_csv(store_path: str | Path, out: str | Path, stage: str = "") -> int:
+    """Write the designs of a stage of the store at ``store_path`` to the CSV file ``out``; returns the row count.
+
+    ``stage`` "refine" writes the planar sweep's refinement stage (no rows when it was not run).
+    """
+    header, rows = sweep_table(read_store(store_path, stage)[1])
     with open(out, "w", newline="") as fh:
         w = csv.writer(fh)
         w.writerow(header)
