@@ -640,7 +640,6 @@ class Planner:
                         inputs=np.array([i] if i >= 0 else [], dtype=np.int64))
 
     def _plan_step(self, obs, goal, sn, gn, inputs, predicted, rank, reused, descents) -> PlanStep:
-        g = self.graph
         nodes = [int(sn[0])] + [int(_node_at(self._node_of, self._x, self._y, p[0], p[1])) for p in predicted]
         i = int(inputs[0])
         f = self.forces_at(obs)[i]

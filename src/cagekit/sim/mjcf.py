@@ -364,7 +364,7 @@ class _Writer:
     def object(self, pose) -> list[str]:
         h = 0.5 * self.p.height * self.L
         I = self.m * self.rho ** 2
-        out = [f'<body name="object" pos="0 0 0">',
+        out = ['<body name="object" pos="0 0 0">',
                f'  <joint name="obj_x" type="slide" axis="1 0 0" damping="{_f(self.c)}"/>',
                f'  <joint name="obj_y" type="slide" axis="0 1 0" damping="{_f(self.c)}"/>',
                f'  <joint name="obj_b" type="hinge" axis="0 0 1" damping="{_f(self.c * self.rho ** 2)}"/>',
