@@ -153,3 +153,11 @@ def test_export_writes_the_refinement_stage(full, tmp_path):
     assert sorted(r["id"] for r in rows) == sorted(s["by_topology"][t]["best_id"] for t in ("RR", "RP"))
     assert {r["id"]: float(r["score"]) for r in rows} == {s["by_topology"][t]["best_id"]: s["by_topology"][t]["best_H"]
                                                          for t in ("RR", "RP")}
+
+
+def test_bad_refine_levels_in_a_config_file(tmp_path):
+    cfg = tmp_path / "bad.yaml"
+    cfg.write_text('topologies: [R]\nrefine_levels: {"1": 25, "2": 0, "3": 7}\n')
+    r = _run("sweep", "planar", "--config", str(cfg), "--out", str(tmp_path / "x.sqlite"))
+    assert r.returncode == 2 and "Traceback" not in r.stderr
+    assert str(cfg) in r.stderr and "refine_levels" in r.stderr and ">= 2" in r.stderr
