@@ -6,9 +6,12 @@
   orientations, default set points per joint) for a seeded sample of designs of every topology,
   then the projected full-sweep time: sum over topologies of (designs x mean time), divided by the
   number of workers, and the core-hour ratio against the dissertation (640 cores x 12 h);
+* refinement stage (optional, --refine): the same samples scored with the stage's inputs
+  (``refine_levels``), and its projected wall time: sum over topologies of min(refine_top, designs) x
+  mean time, divided by the workers, added to the screening's for the full default sweep;
 * passive (optional, --passive): the full 40,000-design passive sweep through the CLI, wall time.
 
-Usage: python benchmarks/bench_sweep.py [--per-topology 2] [--workers 2] [--passive]
+Usage: python benchmarks/bench_sweep.py [--per-topology 2] [--workers 2] [--refine] [--passive]
 """
 
 from __future__ import annotations
@@ -43,6 +46,7 @@ def main() -> None:
     ap.add_argument("--per-topology", type=int, default=2)
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--passive", action="store_true", help="also time the full passive sweep")
+    ap.add_argument("--refine", action="store_true", help="also time the refinement stage's inputs")
     ap.add_argument("--seed", type=int, default=0)
     a = ap.parse_args()
     cfg = PlanarConfig()
@@ -81,6 +85,19 @@ def main() -> None:
             "peak_rss_mb": round(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024, 1),
         },
     }
+    if a.refine:
+        rconf = cfg.refine_dict()
+        rtimes: dict = {t: [] for t in TOPOLOGIES}
+        for i, dt in run_items(_timed, [(p, conf) for _, p in warm] + [(p, rconf) for _, p in samples],
+                               workers=a.workers):
+            if i >= len(warm):
+                rtimes[samples[i - len(warm)][0]].append(dt)
+        rper = {t: round(sum(v) / len(v), 3) for t, v in rtimes.items()}
+        rcore = sum(min(cfg.refine_top, len(by_topo[t])) * rper[t] for t in TOPOLOGIES)
+        out["planar"]["refine"] = {"per_joint": cfg.refine_levels, "top": cfg.refine_top,
+                                   "mean_s_per_design": rper,
+                                   "projected_wall_hours": round(rcore / 3600 / a.workers, 3),
+                                   "projected_full_sweep_wall_hours": round((core_s + rcore) / 3600 / a.workers, 3)}
     if a.passive:
         with tempfile.TemporaryDirectory() as tmp:
             t0 = time.perf_counter()
