@@ -17,7 +17,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from cagekit.design.refine import DEFAULT_LEVELS, check_levels, per_joint_for, refine_config
+from cagekit.design.refine import DEFAULT_LEVELS, DEFAULT_TOP, check_levels, per_joint_for, refine_config
 from cagekit.design.store import DesignResult
 from cagekit.design.topologies import D_VALUES, P_VALUES, PHI_VALUES, TOPOLOGIES, PlanarDesign, planar_designs
 from cagekit.errors import UserError
@@ -52,7 +52,7 @@ class PlanarConfig:
     #: The refinement stage (:mod:`cagekit.design.refine`): the ``refine_top`` best screened designs
     #: of each topology re-scored with ``refine_levels`` set points per joint (by joints per finger);
     #: 0 skips it.  Symmetric sweeps only.
-    refine_top: int = 3
+    refine_top: int = DEFAULT_TOP
     refine_levels: dict = field(default_factory=lambda: dict(DEFAULT_LEVELS))
 
     def to_dict(self) -> dict:

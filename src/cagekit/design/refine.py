@@ -6,8 +6,10 @@ points per joint, which keeps the full sweep within its time budget) finds the g
 topology, but the middle of the topology ranking moves under refinement.  The refinement stage
 therefore re-scores the ``top`` best screened designs of every topology with more set points per
 joint, chosen by the number of joints per finger (:data:`DEFAULT_LEVELS`), and ranks the topologies
-and picks the best design from those scores.  docs/design.md checks that this ranking and best
-design do not change when the refinement levels are refined again.
+and picks the best design from those scores.  docs/design.md refines the levels once more: the top
+three and bottom eight topologies and 13 of the 14 topology bests hold; three topologies within 3.5%
+of each other reorder, and the best design ties (0.15%) with another RRP design, so the order of
+near-ties is resolution-dependent.
 """
 
 from __future__ import annotations
