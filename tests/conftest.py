@@ -1,3 +1,15 @@
-"""Make the shared fixtures of tests/common.py available to every test module."""
+"""Make the shared fixtures of tests/common.py available to every test module.
+
+Property tests (hypothesis) run derandomized: the same examples on every run, so a CI result is
+reproducible (set HYPOTHESIS_PROFILE=explore for fresh random examples when hunting bugs).
+"""
+
+import os
+
+from hypothesis import settings
 
 from tests.common import any_shape, hand_t42f, left_finger, right_finger  # noqa: F401
+
+settings.register_profile("ci", derandomize=True)
+settings.register_profile("explore", derandomize=False)
+settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "ci"))

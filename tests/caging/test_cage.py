@@ -348,5 +348,7 @@ def test_cage_strength_decreases_with_the_gap(g1, g2, d):
     s_lo = cage_strength(min_opening(straight(lo / 2), straight(-lo / 2)), d)
     s_hi = cage_strength(min_opening(straight(hi / 2), straight(-hi / 2)), d)
     assert 0.0 <= s_hi <= s_lo <= 1.0
-    # Gaps within TOL_CONTACT (1e-9) count as contact, hence the tolerance.
-    assert s_lo == pytest.approx(max(0.0, 1.0 - lo / d), abs=1e-8)
+    # Gaps within TOL_CONTACT (1e-9) count as contact (s = 1), so s may exceed 1 - gap / d by TOL_CONTACT / d.
+    from cagekit.constants import TOL_CONTACT
+
+    assert s_lo == pytest.approx(max(0.0, 1.0 - lo / d), abs=TOL_CONTACT / d * (1 + 1e-6))
