@@ -25,7 +25,6 @@ import numpy as np  # noqa: E402
 from scipy.spatial import ConvexHull  # noqa: E402
 
 from cagekit.design.planar import PlanarConfig, study_grid  # noqa: E402
-from cagekit.design.topologies import PlanarDesign  # noqa: E402
 from cagekit.energy.field import PoseGrid, compute_field, setpoint_grid  # noqa: E402
 from cagekit.geometry.shapes import parse_object  # noqa: E402
 from cagekit.metrics.ball import inscribed_ball_radius  # noqa: E402
