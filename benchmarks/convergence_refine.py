@@ -98,9 +98,10 @@ def main() -> None:
     winners = [[t for t in levels[i]["by_topology"]
                 if levels[i]["by_topology"][t]["best_id"] != levels[i + 1]["by_topology"][t]["best_id"]]
                for i in range(len(levels) - 1)]
-    print(json.dumps({"benchmark": "sweep_refine_convergence", "top": a.top, "elapsed_s": round(time.perf_counter() - t0, 1),
-                      "screen_ranking": sorted({p["topology"] for _, p in cands},
-                                               key=lambda t: -max(screen[d] or 0 for d, p in cands if p["topology"] == t)),
+    topos = {p["topology"] for _, p in cands}
+    screen_rank = sorted(topos, key=lambda t: -max(screen[d] or 0 for d, p in cands if p["topology"] == t))
+    print(json.dumps({"benchmark": "sweep_refine_convergence", "top": a.top,
+                      "elapsed_s": round(time.perf_counter() - t0, 1), "screen_ranking": screen_rank,
                       "levels": levels, "same_ranking_and_best": same, "topologies_whose_best_changes": winners}))
 
 

@@ -161,3 +161,10 @@ def test_bad_refine_levels_in_a_config_file(tmp_path):
     r = _run("sweep", "planar", "--config", str(cfg), "--out", str(tmp_path / "x.sqlite"))
     assert r.returncode == 2 and "Traceback" not in r.stderr
     assert str(cfg) in r.stderr and "refine_levels" in r.stderr and ">= 2" in r.stderr
+
+
+def test_levels_in_words():
+    from cagekit.design.refine import describe_levels
+
+    words = "25 / 13 / 7 set points per joint for fingers of 1 / 2 / 3 joints"
+    assert describe_levels({"1": 25, "2": 13, "3": 7}) == words

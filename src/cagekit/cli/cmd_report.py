@@ -40,9 +40,11 @@ def run(args) -> int:
         lines += ["## Planar design space", "", f"{s['designs']} designs from `{args.planar}`.", "",
                   "![planar design space](planar_design_space.png)", ""]
         if refined:
+            from cagekit.design.refine import describe_levels
+
             lines += [f"Refinement stage: the {s['refine']['top']} best screened designs of each topology re-scored "
-                      f"with {s['refine']['per_joint']} set points per joint (by joints per finger); the best H "
-                      "below is the refined one (the figure shows the screening).", ""]
+                      f"with {describe_levels(s['refine']['per_joint'])}; the best H below is the refined one (the "
+                      "figure shows the screening).", ""]
         lines += ["| topology | designs | best H | best design |", "| --- | --- | --- | --- |"]
         order = sorted(s["by_topology"].items(), key=lambda kv: -(kv[1]["best_H"] or 0.0))
         for t, v in order:

@@ -143,8 +143,10 @@ def run_planar(args) -> int:
         b = summary["best"]
         print(f"{summary['designs']} designs in {args.out} ({summary['elapsed_s']:.1f} s)")
         if "refine" in summary:
-            print(f"refined: {summary['refine']['designs']} designs with {summary['refine']['per_joint']} set points "
-                  "per joint (by joints per finger)")
+            from cagekit.design.refine import describe_levels
+
+            r = summary["refine"]
+            print(f"refined: {r['designs']} designs with {describe_levels(r['per_joint'])}")
         if b:
             print(f"best: {b['id']}  H = {b['H']:.6g}")
     return 0

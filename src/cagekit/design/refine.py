@@ -18,7 +18,8 @@ from collections.abc import Mapping
 
 from cagekit.errors import UserError
 
-__all__ = ["DEFAULT_LEVELS", "DEFAULT_TOP", "candidates", "check_levels", "per_joint_for", "refine_config"]
+__all__ = ["DEFAULT_LEVELS", "DEFAULT_TOP", "candidates", "check_levels", "describe_levels", "per_joint_for",
+           "refine_config"]
 
 #: Set points per joint of the refinement stage, by joints per finger.
 DEFAULT_LEVELS = {"1": 25, "2": 13, "3": 7}
@@ -65,8 +66,16 @@ def per_joint_for(per_joint, hand) -> int:
         return int(per_joint)
     counts = {f.n_joints for f in hand.fingers}
     if len(counts) != 1:
-        raise UserError(f"set points by joint count need fingers of one joint count; {hand.name!r} has {sorted(counts)}")
+        raise UserError(f"set points by joint count need fingers of one joint count; {hand.name!r} has "
+                        f"{sorted(counts)}")
     return int(per_joint[str(counts.pop())])
+
+
+def describe_levels(levels: Mapping) -> str:
+    """``levels`` in words, e.g. "25 / 13 / 7 set points per joint for fingers of 1 / 2 / 3 joints"."""
+    keys = sorted(levels, key=int)
+    return (" / ".join(str(levels[k]) for k in keys) + " set points per joint for fingers of "
+            + " / ".join(keys) + " joints")
 
 
 def refine_config(config: dict, levels: Mapping, top: int) -> dict:
