@@ -168,3 +168,46 @@ def test_levels_in_words():
 
     words = "25 / 13 / 7 set points per joint for fingers of 1 / 2 / 3 joints"
     assert describe_levels({"1": 25, "2": 13, "3": 7}) == words
+
+
+def test_planar_kill_and_resume_matches_the_uninterrupted_run(full, tmp_path):
+    """SIGKILL the planar CLI mid-screening, then --resume: both stages equal the uninterrupted run."""
+    import os
+    import signal
+    import sqlite3
+    import time
+
+    d, out, _ = full
+    part = tmp_path / "killed.sqlite"
+    cmd = [sys.executable, "-m", "cagekit", "sweep", "planar", "--config", str(d / "cfg.yaml"), "--out", str(part),
+           "--workers", "1", "--batch-size", "1", "--no-progress"]
+    proc = subprocess.Popen(cmd, env=dict(os.environ, CAGEKIT_SWEEP_DELAY_S="0.5"), stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE)
+    deadline = time.time() + 300
+    done = 0
+    while time.time() < deadline and proc.poll() is None and done < 2:
+        if part.exists():
+            try:
+                with sqlite3.connect(part) as con:
+                    done = con.execute("SELECT COUNT(*) FROM designs").fetchone()[0]
+            except sqlite3.Error:
+                done = 0
+        time.sleep(0.02)
+    proc.send_signal(signal.SIGKILL)
+    proc.wait()
+    assert 2 <= len(read_store(part)[1]) < N_SCREEN, "the kill should land mid-screening"
+    r = _run(*cmd[3:-1], "--resume", "--json", "--no-progress")
+    assert r.returncode == 0, r.stderr
+    assert json.loads(r.stdout)["refine"]["designs"] == 2
+    assert _dump(part) == _dump(out)
+
+
+def test_planar_on_a_dask_cluster_matches_the_local_run(full, tmp_path):
+    distributed = pytest.importorskip("distributed")
+    d, out, _ = full
+    dk = tmp_path / "dask.sqlite"
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cl:
+        r = _run("sweep", "planar", "--config", str(d / "cfg.yaml"), "--out", str(dk), "--scheduler",
+                 cl.scheduler_address, "--no-progress", "--json")
+    assert r.returncode == 0, r.stderr
+    assert _dump(dk) == _dump(out)
