@@ -89,3 +89,16 @@ def test_workspace_is_centred_on_the_palm_and_raised_half_a_side():
     assert_allclose(ws.x, [-0.3, 0.0, 0.3])
     assert_allclose(ws.z[0], 0.15)
     assert ws.flat.shape == (3 * 3 * 2 * len(ws.orientations), 6)
+
+
+def test_normals_bound_the_radius():
+    """The returned normals are unit facet normals of the final hull; the nearest one supports the sum at r."""
+    P = np.vstack([np.eye(6), -np.eye(6)])
+    r, N = minkowski_radius([P, 0.5 * P], return_normals=True)
+    assert_allclose(r, 1.5 / math.sqrt(6), atol=1e-9)
+    assert_allclose(np.linalg.norm(N, axis=1), 1.0, atol=1e-12)
+    h = np.max(P @ N[0]) + np.max(0.5 * P @ N[0])  # support of the Minkowski sum in the nearest normal
+    assert_allclose(h, r, atol=1e-9)
+    flat = np.hstack([np.random.default_rng(1).normal(size=(20, 5)), np.zeros((20, 1))])
+    r0, N0 = minkowski_radius([flat], return_normals=True)
+    assert r0 == 0.0 and np.allclose(np.abs(N0), np.eye(6)[5])  # the flat's normal is the missing axis

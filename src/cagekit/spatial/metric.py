@@ -47,7 +47,8 @@ def _rank(X: np.ndarray) -> int:
     return int(np.sum(sv > RANK_TOL * max(1.0, sv[0])))
 
 
-def minkowski_radius(sets, *, tol_rel: float = TOL_BALL * 1e3, maxit: int = 500, batch: int = 8) -> float:
+def minkowski_radius(sets, *, tol_rel: float = TOL_BALL * 1e3, maxit: int = 500, batch: int = 8,
+                     return_normals: bool = False):
     """Radius of the largest origin-centred ball inside conv(S_1 + ... + S_m) (module docstring).
 
     Parameters
@@ -59,26 +60,35 @@ def minkowski_radius(sets, *, tol_rel: float = TOL_BALL * 1e3, maxit: int = 500,
         exact to that (plus qhull's joggle, ~1e-11 of the scale), and facet distances below it count as 0.
     batch : int
         Facets refined per round (the nearest ones).
+    return_normals : bool
+        Also return the unit outward normals (k, d) of the final inner hull's ``batch`` facets nearest
+        the origin (the directions that bound the radius; for a flat sum, the normals of its affine
+        hull; none for an empty or all-zero sum).
 
     Returns
     -------
-    float
+    float, or (float, (k, d) float) with ``return_normals``
     """
+    r, normals = _minkowski_radius(sets, tol_rel, maxit, batch)
+    return (r, normals) if return_normals else r
+
+
+def _minkowski_radius(sets, tol_rel, maxit, batch):
     from scipy.spatial import ConvexHull, QhullError
 
     S = [np.asarray(s, dtype=float) for s in sets]
     S = [s[np.all(np.isfinite(s), axis=1)] for s in S]
     if not S or any(len(s) == 0 for s in S):
-        return 0.0
+        return 0.0, np.zeros((0, 0))
     d = S[0].shape[1]
     S = [hull_vertices(s) for s in S]
     scale = float(sum(np.linalg.norm(s, axis=1).max() for s in S))
     if scale == 0.0:
-        return 0.0
+        return 0.0, np.zeros((0, d))
     tol = tol_rel * scale
     diffs = np.concatenate([s - s[0] for s in S])
     if _rank(np.vstack([diffs, np.zeros((1, d))])) < d:
-        return 0.0
+        return 0.0, _flat_normals(np.vstack([diffs, np.zeros((1, d))]))
 
     def support(u):
         p = np.zeros(d)
@@ -111,16 +121,16 @@ def minkowski_radius(sets, *, tol_rel: float = TOL_BALL * 1e3, maxit: int = 500,
                 V = np.vstack([V, p])
                 added = True
         if not added:
-            return 0.0  # P lies in the affine hull of V: flat
+            return 0.0, _flat_normals(V)  # P lies in the affine hull of V: flat
     else:
-        return 0.0
+        return 0.0, _flat_normals(V)
     # Refinement: rebuild the inner hull (qhull with joggle: the support points are highly structured,
     # many coplanar) and add the support points of its few nearest facets per round.
     for _ in range(maxit):
         try:
             hull = ConvexHull(V, qhull_options="QJ")
         except (QhullError, ValueError):
-            return 0.0
+            return 0.0, _flat_normals(V)
         eq = hull.equations
         norms = np.linalg.norm(eq[:, :d], axis=1)
         b_all = -eq[:, d] / norms
@@ -131,11 +141,20 @@ def minkowski_radius(sets, *, tol_rel: float = TOL_BALL * 1e3, maxit: int = 500,
             p, hv = support(n)
             if j == 0 and hv <= b_all[i] + tol:
                 b = float(b_all[i])
-                return b if b > tol else 0.0
+                return (b if b > tol else 0.0), eq[order, :d] / norms[order, None]
             if hv > b_all[i] + tol:
                 new.append(p)
         V = np.unique(np.vstack([V] + [np.array(new)]), axis=0)
     raise RuntimeError(f"minkowski_radius did not converge in {maxit} rounds")
+
+
+def _flat_normals(X: np.ndarray) -> np.ndarray:
+    """Unit normals (both signs) of the affine hull of the rows of X (the directions in which it is flat)."""
+    C = X - X.mean(axis=0)
+    _, sv, vt = np.linalg.svd(C, full_matrices=True)
+    k = int(np.sum(sv > RANK_TOL * max(1.0, sv[0] if len(sv) else 1.0)))
+    n = vt[k:]
+    return np.vstack([n, -n])
 
 
 def pose_sets(finger_gradients, p: int) -> list[np.ndarray]:
