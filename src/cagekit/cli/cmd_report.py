@@ -12,6 +12,9 @@ def register(sub) -> None:
                                    "given sweep databases (and DIR/summary.json for scripts).")
     p.add_argument("--planar", default=None, metavar="DB", help="SQLite results of `cagekit sweep planar`")
     p.add_argument("--passive", default=None, metavar="DB", help="SQLite results of `cagekit sweep passive`")
+    p.add_argument("--spatial", default=None, metavar="RANK.json",
+                   help="the JSON of `cagekit rank spatial --json`: the ranking chart, and a 3-D view and energy "
+                        "slices of the top hand with a cube")
     p.add_argument("--out", default="cagekit-report", help="output folder (default cagekit-report)")
     p.add_argument("--json", action="store_true", help="print the summary JSON on stdout")
     p.set_defaults(func=run)
@@ -24,8 +27,8 @@ def run(args) -> int:
     from cagekit.errors import UserError
     from cagekit.plotting.sweep import passive_design_space, planar_design_space
 
-    if not (args.planar or args.passive):
-        raise UserError("give at least one of --planar DB, --passive DB", source="report")
+    if not (args.planar or args.passive or args.spatial):
+        raise UserError("give at least one of --planar DB, --passive DB, --spatial RANK.json", source="report")
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     lines = ["# cagekit report", ""]
@@ -62,6 +65,9 @@ def run(args) -> int:
                   f"{b['c_T']:.5g} at " + ", ".join(f"{k} = {b[k]:.4g}" for k in ("r_p", "r_d", "k_p", "k_d", "l_p",
                                                                               "l_d", "p_w")) + ".", "",
                   "![passive design space](passive_design_space.png)", ""]
+    if args.spatial:
+        summary["spatial"], more = _spatial(args.spatial, out)
+        lines += more
     (out / "report.md").write_text("\n".join(lines))
     (out / "summary.json").write_text(json.dumps(summary, indent=2))
     if args.json:
@@ -69,3 +75,52 @@ def run(args) -> int:
     else:
         print(out / "report.md")
     return 0
+
+
+def _spatial(rank_json: str, out: Path) -> tuple[dict, list[str]]:
+    """The spatial section: the ranking chart, and the top hand's 3-D view and energy slices (SPEC section 8)."""
+    from cagekit.cli.plot_spatial import _hand, _inputs, energy_slices, hand_view, ranking_from_json
+    from cagekit.errors import UserError
+    from cagekit.plotting.spatial import save
+    from cagekit.spatial.objects import parse_solid
+
+    fig, rows = ranking_from_json(rank_json)
+    save(fig, out / "spatial_ranking.png")
+    top = max(rows, key=lambda r: (r["M_avg"], r["name"]))
+    hand = _hand(top["name"])
+    solid = parse_solid("cube:side=0.3")
+    u = _inputs(hand, None)
+    fig = None
+    try:
+        fig = hand_view(hand, solid, u, _pushing_pose(hand, solid, u))
+    except UserError:
+        pass
+    lines = ["## Spatial hands", "", f"Ranking by the 6-D manipulability M_avg, from `{rank_json}`.", "",
+             "![ranking](spatial_ranking.png)", "", "| hand | actuators | M_avg |", "| --- | --- | --- |"]
+    lines += [f"| {r['name']} | {r['actuators']} | {r['M_avg']:.4g} |"
+              for r in sorted(rows, key=lambda r: (-r["M_avg"], r["name"]))]
+    lines.append("")
+    if fig is not None:
+        save(fig, out / "spatial_hand.png")
+        lines += [f"The top hand, {hand.name}, with the 0.3 cube where its fingers store the most energy (each actuator "
+                  "at 70% of its range):", "",
+                  "![hand](spatial_hand.png)", ""]
+    save(energy_slices(hand, solid, u), out / "spatial_slices.png")
+    lines += ["Energy slices through its 6-D field for that input:", "", "![slices](spatial_slices.png)", ""]
+    return {"hands": rows, "top": top["name"]}, lines
+
+
+def _pushing_pose(hand, solid, u):
+    """The pose of a coarse grid over the palm where the hand input ``u`` stores the most energy (touching)."""
+    import numpy as np
+
+    from cagekit.spatial.engine import finger_energy
+
+    g = np.linspace(-0.3, 0.3, 7)
+    X, Y, Z = np.meshgrid(g, g, 0.5 * solid.side + np.array([0.05, 0.15, 0.3]), indexing="ij")
+    poses = np.column_stack([X.ravel(), Y.ravel(), Z.ravel(), np.zeros((X.size, 3))])
+    total = np.zeros(len(poses))
+    for f, uf in zip(hand.fingers, hand.split(u)):
+        total += finger_energy(f, solid, poses, uf[None])[0][0]
+    total = np.where(np.isfinite(total), total, -np.inf)
+    return poses[int(np.argmax(total))]

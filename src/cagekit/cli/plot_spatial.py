@@ -84,71 +84,100 @@ def _commanded(finger, u):
     return np.concatenate([u[:-1], tendon_rest(finger, u[-1:])[0]])
 
 
+def ranking_from_json(path):
+    """The ranking chart of a ``cagekit rank spatial --json`` file (errors name the file)."""
+    from pathlib import Path
+
+    from cagekit.errors import UserError
+    from cagekit.plotting.spatial import ranking_figure
+
+    try:
+        data = json.loads(Path(path).read_text())
+        rows = data["hands"]
+        if not isinstance(rows, list) or not all("name" in r and "M_avg" in r and "actuators" in r for r in rows):
+            raise KeyError("hands: name, actuators, M_avg")
+    except (OSError, ValueError, KeyError, TypeError) as exc:
+        raise UserError(f"not a 'cagekit rank spatial --json' result ({exc})", source=str(path)) from None
+    return ranking_figure(rows), rows
+
+
+def hand_view(hand, solid, u, pose=None):
+    """The 3-D view of ``hand`` and ``solid`` at ``pose`` (default: over the palm) for hand input ``u``."""
+    import numpy as np
+
+    from cagekit.errors import UserError
+    from cagekit.plotting.spatial import hand_figure
+    from cagekit.spatial.engine import finger_energy
+
+    if pose is None:
+        pose = np.array([0.0, 0.0, 0.5 * solid.side + 0.2, 0.0, 0.0, 0.0])
+    commanded, displaced, energy = [], [], 0.0
+    for f, uf in zip(hand.fingers, hand.split(u)):
+        e, d = finger_energy(f, solid, pose[None], uf[None])
+        if not np.isfinite(e[0, 0]):
+            raise UserError(f"the object overlaps the open finger {f.name!r} at this pose", source="--pose")
+        commanded.append(_commanded(f, uf))
+        displaced.append(d[0, 0])
+        energy += float(e[0, 0])
+    return hand_figure(hand, solid, pose, commanded, displaced, energy=energy,
+                       title=f"{hand.name}, {solid.spec}: commanded (dashed) and displaced (solid) fingers")
+
+
+def energy_slices(hand, solid, u, orientation: int = 0):
+    """Energy slices through the 6-D field of hand input ``u`` (x-y maps per height, rotation stencil)."""
+    import numpy as np
+
+    from cagekit.errors import UserError
+    from cagekit.plotting.spatial import slices_figure
+    from cagekit.spatial.engine import finger_energy
+    from cagekit.spatial.field import Workspace, compute_spatial_field
+    from cagekit.spatial.objects import compose_rotvec
+
+    ws = Workspace.for_hand(hand, solid, n=(7, 7, 3), n_orient=2)
+    if not 0 <= orientation < len(ws.orientations):
+        raise UserError(f"must be 0 to {len(ws.orientations) - 1}", source="--orientation")
+    fld = compute_spatial_field(hand, solid, ws, inputs=[uf[None] for uf in hand.split(u)])
+    # rotation slices about the hand axes at the centre position, middle height
+    centre = np.array([0.0, 0.0, ws.z[len(ws.z) // 2]])
+    ang = np.linspace(-np.pi / 4, np.pi / 4, 25)
+    rot = np.zeros((3, len(ang), 6))
+    for k in range(3):
+        d = np.zeros((len(ang), 3))
+        d[:, k] = ang
+        rot[k, :, :3] = centre
+        rot[k, :, 3:] = compose_rotvec(d, np.repeat(ws.orientations[orientation][None], len(ang), 0))
+    Er = np.zeros((3, len(ang)))
+    for f, uf in zip(hand.fingers, hand.split(u)):
+        e, _ = finger_energy(f, solid, rot.reshape(-1, 6), uf[None])
+        Er += e[0].reshape(3, len(ang))
+    return slices_figure(fld, [0] * len(hand.fingers), orientation=orientation, rotations=(ang, Er),
+                         title=f"{hand.name}, {solid.spec}: U* of input {np.round(u, 2).tolist()}")
+
+
 def run(args) -> int:
     import numpy as np
 
     from cagekit.cli._args import parse_floats
     from cagekit.cli.plot_field import check_figure_path
     from cagekit.errors import UserError
-    from cagekit.plotting.spatial import hand_figure, ranking_figure, save, slices_figure
+    from cagekit.plotting.spatial import save
     from cagekit.spatial.objects import parse_solid
 
     check_figure_path(args.out)
     if args.view == "ranking":
-        from pathlib import Path
-
-        try:
-            data = json.loads(Path(args.source).read_text())
-            rows = data["hands"]
-        except (OSError, ValueError, KeyError, TypeError) as exc:
-            raise UserError(f"not a 'cagekit rank spatial --json' result ({exc})", source=args.source) from None
-        fig = ranking_figure(rows)
+        fig, _ = ranking_from_json(args.source)
     else:
-        from cagekit.spatial.engine import finger_energy
-
         hand = _hand(args.source)
         solid = parse_solid(args.object)
         u = _inputs(hand, args.input)
         if args.view == "hand":
-            if args.pose is None:
-                pose = np.array([0.0, 0.0, 0.5 * solid.side + 0.2, 0.0, 0.0, 0.0])
-            else:
+            pose = None
+            if args.pose is not None:
                 v = parse_floats(args.pose, "--pose", counts=(3, 6))
                 pose = np.array(v + [0.0] * (6 - len(v)))
-            commanded, displaced, energy = [], [], 0.0
-            for f, uf in zip(hand.fingers, hand.split(u)):
-                e, d = finger_energy(f, solid, pose[None], uf[None])
-                if not np.isfinite(e[0, 0]):
-                    raise UserError(f"the object overlaps the open finger {f.name!r} at this pose", source="--pose")
-                commanded.append(_commanded(f, uf))
-                displaced.append(d[0, 0])
-                energy += float(e[0, 0])
-            fig = hand_figure(hand, solid, pose, commanded, displaced, energy=energy,
-                              title=f"{hand.name}, {solid.spec}: commanded (dashed) and displaced (solid) fingers")
+            fig = hand_view(hand, solid, u, pose)
         else:
-            from cagekit.spatial.field import Workspace, compute_spatial_field
-
-            ws = Workspace.for_hand(hand, solid, n=(7, 7, 3), n_orient=2)
-            if not 0 <= args.orientation < len(ws.orientations):
-                raise UserError(f"must be 0 to {len(ws.orientations) - 1}", source="--orientation")
-            fld = compute_spatial_field(hand, solid, ws, inputs=[uf[None] for uf in hand.split(u)])
-            # rotation slices about the hand axes at the centre position, middle height
-            from cagekit.spatial.objects import compose_rotvec
-
-            centre = np.array([0.0, 0.0, ws.z[len(ws.z) // 2]])
-            ang = np.linspace(-np.pi / 4, np.pi / 4, 25)
-            rot = np.zeros((3, len(ang), 6))
-            for k in range(3):
-                d = np.zeros((len(ang), 3))
-                d[:, k] = ang
-                rot[k, :, :3] = centre
-                rot[k, :, 3:] = compose_rotvec(d, np.repeat(ws.orientations[args.orientation][None], len(ang), 0))
-            Er = np.zeros((3, len(ang)))
-            for f, uf in zip(hand.fingers, hand.split(u)):
-                e, _ = finger_energy(f, solid, rot.reshape(-1, 6), uf[None])
-                Er += e[0].reshape(3, len(ang))
-            fig = slices_figure(fld, [0] * len(hand.fingers), orientation=args.orientation, rotations=(ang, Er),
-                                title=f"{hand.name}, {solid.spec}: U* of input {np.round(u, 2).tolist()}")
+            fig = energy_slices(hand, solid, u, args.orientation)
     try:
         save(fig, args.out, dpi=args.dpi)
     except OSError as exc:
