@@ -22,18 +22,11 @@ from pathlib import Path
 
 os.environ.setdefault("NUMBA_NUM_THREADS", "1")
 
+from convergence_inputs import _score  # noqa: E402  (the same row per (design, per_joint); benchmarks/ is on sys.path)
+
 from cagekit.design.executors import run_items  # noqa: E402
-from cagekit.design.planar import score_planar_batch  # noqa: E402
 from cagekit.design.refine import candidates  # noqa: E402
 from cagekit.design.store import read_store  # noqa: E402
-
-
-def _score(arg):
-    (did, params), config = arg
-    t = time.perf_counter()
-    r = score_planar_batch([(did, params)], config)[0]
-    return {"id": did, "topology": params["topology"], "per_joint": config["per_joint"], "H": r.score,
-            "H_free": r.extra.get("H_free"), "s": round(time.perf_counter() - t, 2)}
 
 
 def _levels(text: str) -> dict:
