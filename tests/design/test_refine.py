@@ -172,29 +172,13 @@ def test_levels_in_words():
 
 def test_planar_kill_and_resume_matches_the_uninterrupted_run(full, tmp_path):
     """SIGKILL the planar CLI mid-screening, then --resume: both stages equal the uninterrupted run."""
-    import os
-    import signal
-    import sqlite3
-    import time
+    from tests.design.killing import kill_after
 
     d, out, _ = full
     part = tmp_path / "killed.sqlite"
     cmd = [sys.executable, "-m", "cagekit", "sweep", "planar", "--config", str(d / "cfg.yaml"), "--out", str(part),
            "--workers", "1", "--batch-size", "1", "--no-progress"]
-    proc = subprocess.Popen(cmd, env=dict(os.environ, CAGEKIT_SWEEP_DELAY_S="0.5"), stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE)
-    deadline = time.time() + 300
-    done = 0
-    while time.time() < deadline and proc.poll() is None and done < 2:
-        if part.exists():
-            try:
-                with sqlite3.connect(part) as con:
-                    done = con.execute("SELECT COUNT(*) FROM designs").fetchone()[0]
-            except sqlite3.Error:
-                done = 0
-        time.sleep(0.02)
-    proc.send_signal(signal.SIGKILL)
-    proc.wait()
+    kill_after(cmd, part, 2, delay_s=0.5)
     assert 2 <= len(read_store(part)[1]) < N_SCREEN, "the kill should land mid-screening"
     r = _run(*cmd[3:-1], "--resume", "--json", "--no-progress")
     assert r.returncode == 0, r.stderr

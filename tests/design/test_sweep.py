@@ -2,11 +2,8 @@
 
 import json
 import os
-import signal
-import sqlite3
 import subprocess
 import sys
-import time
 
 import pytest
 
@@ -14,6 +11,7 @@ from cagekit.design.passive import load_passive_config, passive_sweep_designs, s
 from cagekit.design.store import SweepStore
 from cagekit.design.sweep import run_sweep
 from cagekit.errors import UserError
+from tests.design.killing import kill_after
 
 TABLE = "r_d: [0.075, 0.1, 0.125]\nk_d: [0.02, 0.05, 0.08]\nl_p: [0.3, 0.5, 0.6, 0.7]\np_w: [0.2, 0.35, 0.5, 0.65]\n"
 N_DESIGNS = 3 * 3 * 4 * 4
@@ -88,22 +86,7 @@ def test_kill_and_resume(config_file, reference_dump, tmp_path):
     out = tmp_path / "killed.sqlite"
     cmd = [sys.executable, "-m", "cagekit", "sweep", "passive", "--config", str(config_file), "--out", str(out),
            "--workers", "1", "--batch-size", "1", "--no-progress"]
-    env = dict(os.environ, CAGEKIT_SWEEP_DELAY_S="0.05")  # slow each batch so the kill lands mid-sweep
-    proc = subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
-    done = 0
-    deadline = time.time() + 120
-    while time.time() < deadline and proc.poll() is None:
-        if out.exists():
-            try:
-                with sqlite3.connect(out) as con:
-                    done = con.execute("SELECT COUNT(*) FROM designs").fetchone()[0]
-            except sqlite3.Error:
-                done = 0
-            if done >= 5:
-                break
-        time.sleep(0.02)
-    proc.send_signal(signal.SIGKILL)
-    proc.wait()
+    kill_after(cmd, out, 5, delay_s=0.05, timeout_s=120)  # slow each batch so the kill lands mid-sweep
     partial = len(_dump(out)["designs"])
     assert 5 <= partial < N_DESIGNS, "the kill should land mid-sweep"
     r = subprocess.run(cmd[:-1] + ["--resume", "--json", "--no-progress"], capture_output=True, text=True,

@@ -86,7 +86,7 @@ class SweepStore:
         con = cls._connect(path)
         store = cls(path, con, stage)
         p = store._p
-        exists = on_disk and (not stage or f"{p}config_hash" in dict(con.execute("SELECT key, value FROM meta")))
+        exists = on_disk and store.has_stage()
         if exists and not resume:
             con.close()
             raise UserError("already exists; pass --resume to continue that sweep, or choose another --out",

@@ -109,9 +109,7 @@ def _minkowski_radius(sets, tol_rel, maxit, batch):
     for _ in range(2 * d):
         if len(V) > d and _rank(V) >= d:
             break
-        C = V - V.mean(axis=0)
-        _, sv, vt = np.linalg.svd(C, full_matrices=True)
-        k = int(np.sum(sv > RANK_TOL * max(1.0, sv[0] if len(sv) else 1.0)))
+        vt, k = _affine_svd(V)
         n = vt[min(k, d - 1)]
         c = V.mean(axis=0) @ n
         added = False
@@ -148,13 +146,16 @@ def _minkowski_radius(sets, tol_rel, maxit, batch):
     raise RuntimeError(f"minkowski_radius did not converge in {maxit} rounds")
 
 
+def _affine_svd(X: np.ndarray) -> tuple[np.ndarray, int]:
+    """(vt, k): right singular vectors of the centred rows of X, and how many span their affine hull."""
+    _, sv, vt = np.linalg.svd(X - X.mean(axis=0), full_matrices=True)
+    return vt, int(np.sum(sv > RANK_TOL * max(1.0, sv[0] if len(sv) else 1.0)))
+
+
 def _flat_normals(X: np.ndarray) -> np.ndarray:
     """Unit normals (both signs) of the affine hull of the rows of X (the directions in which it is flat)."""
-    C = X - X.mean(axis=0)
-    _, sv, vt = np.linalg.svd(C, full_matrices=True)
-    k = int(np.sum(sv > RANK_TOL * max(1.0, sv[0] if len(sv) else 1.0)))
-    n = vt[k:]
-    return np.vstack([n, -n])
+    vt, k = _affine_svd(X)
+    return np.vstack([vt[k:], -vt[k:]])
 
 
 def pose_sets(finger_gradients, p: int) -> list[np.ndarray]:
