@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 
 from cagekit.errors import UserError
+from cagekit.paths import check_output_path  # noqa: F401  (re-exported for the commands)
 
 __all__ = ["parse_floats", "parse_pose", "load_hand_arg", "load_object_arg", "positive_int", "check_output_path"]
 
@@ -65,26 +66,6 @@ def positive_int(option: str, value: int, minimum: int = 1) -> int:
     if value < minimum:
         raise UserError(f"must be an integer >= {minimum}, got {value}", source=option)
     return value
-
-
-def check_output_path(path, option: str = "--out", *, directory: bool = False) -> None:
-    """UserError (naming ``option``) unless ``path`` can be created: its parent folder must exist.
-
-    Checked before any work, so that a typo in ``--out`` fails at once instead of after a long
-    computation.  ``directory=True``: ``path`` is an output folder (created later, with its parents
-    missing allowed only up to one level).
-    """
-    from pathlib import Path
-
-    p = Path(path)
-    parent = p.parent if str(p.parent) else Path(".")
-    if not parent.is_dir():
-        raise UserError(f"the folder {str(parent)!r} does not exist (create it first, or choose another path)",
-                        source=option)
-    if not directory and p.is_dir():
-        raise UserError(f"{str(p)!r} is a folder; give a file path", source=option)
-    if directory and p.exists() and not p.is_dir():
-        raise UserError(f"{str(p)!r} exists and is not a folder", source=option)
 
 
 HAND_HELP = "the hand: a YAML hand file or a built-in hand builtin:NAME (e.g. builtin:t42f)"

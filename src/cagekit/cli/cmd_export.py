@@ -77,6 +77,7 @@ def run_mjcf(args) -> int:
     hand = load_hand_arg(args.hand)
     shape = load_object_arg(args.object)
     pose = parse_pose(args.pose, "--pose") if args.pose else None
+    _check_pose(hand, shape, pose)
     sp = parse_setpoint_text(args.setpoint) if args.setpoint else None
     xml = hand_mjcf(hand, shape, SimParams(thickness=args.thickness, friction=args.friction), pose=pose, setpoint=sp)
     out = Path(args.out)
@@ -104,3 +105,30 @@ def run_mjcf(args) -> int:
         print(f"wrote {out}: {hand.name} + {shape.spec}, friction {args.friction:g}, thickness {args.thickness:g}; "
               f"{what}")
     return 0
+
+
+def _check_pose(hand, shape, pose) -> None:
+    """UserError when the keyframe's object pose is invalid: the object overlaps the palm (reaches below
+    y = 0) or an open finger, the poses where ``cagekit energy`` reports ``"valid": false``."""
+    import numpy as np
+
+    from cagekit.energy.reference import pose_overlaps_palm
+    from cagekit.errors import UserError
+    from cagekit.geometry.distance import segments_overlap
+    from cagekit.kinematics.fk import finger_segments
+    from cagekit.sim.mjcf import finger_length
+
+    given = pose is not None
+    q = np.asarray(pose if given else (0.0, 0.5 * finger_length(hand), 0.0), dtype=float)
+    what = None
+    if pose_overlaps_palm(shape, q):
+        what = "the palm (it reaches below y = 0)"
+    else:
+        for k, f in enumerate(hand.fingers):
+            if segments_overlap(shape, q, finger_segments(f, np.asarray(f.lo, dtype=float))).any():
+                what = f"the open finger {k} ({f.side})"
+                break
+    if what is not None:
+        at = ", ".join(f"{v:g}" for v in q)
+        raise UserError(f"the object {shape.spec} at ({at}) overlaps {what}; choose a pose where it is clear of the "
+                        "palm and the open fingers" + ("" if given else " with --pose"), source="--pose")

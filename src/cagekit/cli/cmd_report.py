@@ -27,14 +27,20 @@ def run(args) -> int:
     from cagekit.errors import UserError
     from cagekit.plotting.sweep import passive_design_space, planar_design_space
 
+    from cagekit.cli._args import check_output_path
+
     if not (args.planar or args.passive or args.spatial):
         raise UserError("give at least one of --planar DB, --passive DB, --spatial RANK.json", source="report")
+    check_output_path(args.out, "--out", directory=True)
+    # Read (and check) the stores before writing anything.
+    planar = _sweep(args.planar, "planar", "--planar") if args.planar else None
+    passive = _sweep(args.passive, "passive", "--passive") if args.passive else None
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     lines = ["# cagekit report", ""]
     summary: dict = {}
     if args.planar:
-        meta, rows = read_store(args.planar)
+        meta, rows = planar
         rmeta, refined = read_store(args.planar, "refine")
         s = planar_summary(rows, 0.0, refined, rmeta.get("config"))
         s.pop("elapsed_s")
@@ -55,7 +61,7 @@ def run(args) -> int:
             lines.append(f"| {t} | {v['designs']} | {H} | `{v['best_id']}` |")
         lines.append("")
     if args.passive:
-        meta, rows = read_store(args.passive)
+        meta, rows = passive
         s = passive_summary(rows, 0.0)
         s.pop("elapsed_s")
         summary["passive"] = s
@@ -75,6 +81,23 @@ def run(args) -> int:
     else:
         print(out / "report.md")
     return 0
+
+
+def _sweep(path: str, kind: str, option: str) -> tuple[dict, list[dict]]:
+    """(meta, designs) of the store at ``path``; UserError unless it is a sweep of ``kind`` with designs."""
+    from cagekit.design.store import read_store
+    from cagekit.errors import UserError
+
+    meta, rows = read_store(path)
+    got = meta.get("kind")
+    if got != kind:
+        other = {"planar": "--planar", "passive": "--passive"}.get(got)
+        hint = f"; give it as {other}" if other and other != option else ""
+        raise UserError(f"is not a {kind} sweep: the store holds a {got or 'unknown'} sweep ({option} takes the "
+                        f"results of 'cagekit sweep {kind}'){hint}", source=path)
+    if not rows:
+        raise UserError("holds no finished designs yet", source=path)
+    return meta, rows
 
 
 def _spatial(rank_json: str, out: Path) -> tuple[dict, list[str]]:

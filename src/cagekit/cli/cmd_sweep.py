@@ -19,6 +19,20 @@ def _common(p: argparse.ArgumentParser) -> None:
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
 
 
+def check_run_args(args) -> None:
+    """UserError for run options that cannot work (checked before any work): --out, --workers, --batch-size,
+    --limit."""
+    from cagekit.cli._args import check_output_path, positive_int
+
+    check_output_path(args.out, "--out")
+    if args.workers is not None:
+        positive_int("--workers", args.workers, 1)
+    if args.batch_size is not None:
+        positive_int("--batch-size", args.batch_size, 1)
+    if args.limit is not None:
+        positive_int("--limit", args.limit, 0)
+
+
 def register(sub) -> None:
     p = sub.add_parser("sweep", help="design-space sweeps (planar topologies, passive caging)",
                        description="Resumable design sweeps; results go to SQLite as they complete.")
@@ -104,13 +118,13 @@ def run_planar(args) -> int:
     from cagekit.design.sweep import run_sweep
     from cagekit.errors import UserError
 
+    check_run_args(args)
     topo = tuple(t.strip().upper() for t in args.topologies.split(",")) if args.topologies else None
     if args.refine_top is not None and args.refine_top < 0:
-        raise UserError("must be >= 0 (0: no refinement stage)", source="--refine-top")
+        raise UserError(f"must be an integer >= 0 (0: no refinement stage), got {args.refine_top}",
+                        source="--refine-top")
     cfg = load_planar_config(args.config, topologies=topo, per_joint=args.per_joint,
                              asymmetric=True if args.asymmetric else None, refine_top=args.refine_top)
-    if args.workers is not None and args.workers < 1:
-        raise UserError("must be >= 1", source="--workers")
     if cfg.asymmetric:
         from cagekit.design.asymmetric import asymmetric_designs, score_asymmetric_batch
 
@@ -153,8 +167,10 @@ def run_planar(args) -> int:
 
 
 def run_export(args) -> int:
+    from cagekit.cli._args import check_output_path
     from cagekit.design.export import write_csv
 
-    n = write_csv(args.store, args.out, "refine" if args.refine else "")
+    check_output_path(args.out, "--out")
+    n = write_csv(args.store, args.out, "refine" if args.refine else "", missing_stage_error=True)
     print(json.dumps({"rows": n, "out": str(args.out)}) if args.json else f"{n} designs written to {args.out}")
     return 0

@@ -23,10 +23,9 @@ def run(args) -> int:
         score_passive_batch
     from cagekit.design.store import read_store
     from cagekit.design.sweep import run_sweep
-    from cagekit.errors import UserError
+    from cagekit.cli.cmd_sweep import check_run_args
 
-    if args.workers is not None and args.workers < 1:
-        raise UserError("must be >= 1", source="--workers")
+    check_run_args(args)
     t0 = time.perf_counter()
     cfg = load_passive_config(args.config)
     run_sweep("passive", passive_sweep_designs(cfg), score_passive_batch, args.out, cfg,

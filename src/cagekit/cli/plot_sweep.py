@@ -15,9 +15,11 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
+    from cagekit.cli._args import check_output_path
     from cagekit.design.store import read_store
     from cagekit.errors import UserError
 
+    check_output_path(args.out, "--out")
     meta, rows = read_store(args.results)
     if not rows:
         raise UserError("holds no finished designs yet", source=args.results)

@@ -29,7 +29,10 @@ def run(args) -> int:
     from cagekit.kinematics.handfile import load_hand
     from cagekit.plotting import underactuated as up
 
+    from cagekit.cli._args import check_output_path
+
     out = args.out or f"underactuated_{args.what}.png"
+    check_output_path(out, "--out")
     if args.results:
         from cagekit.design.store import SweepStore
 
@@ -46,6 +49,10 @@ def run(args) -> int:
     else:
         design = load_hand(args.hand or ("builtin:t42b" if args.what == "study" else "builtin:t42"))
     if args.what == "swing":
+        if not isinstance(design, dict) and not any(getattr(f, "coupling", None) is not None for f in design.fingers):
+            raise UserError("the hand has no tendon-driven (coupled) finger, so it has no free-swing path to draw; "
+                            "give a tendon hand such as builtin:t42, or --results of a passive sweep",
+                            source=design.source or design.name)
         up.plot_free_swing(design, path=out)
     elif args.what == "cage":
         if not (math.isfinite(args.radius) and args.radius > 0):

@@ -13,6 +13,7 @@ import csv
 from pathlib import Path
 
 from cagekit.design.store import read_store
+from cagekit.errors import UserError
 
 __all__ = ["sweep_table", "write_csv"]
 
@@ -39,12 +40,22 @@ def sweep_table(designs: list[dict]) -> tuple[list[str], list[list[str]]]:
     return header, rows
 
 
-def write_csv(store_path: str | Path, out: str | Path, stage: str = "") -> int:
+def write_csv(store_path: str | Path, out: str | Path, stage: str = "", *, missing_stage_error: bool = False) -> int:
     """Write the designs of a stage of the store at ``store_path`` to the CSV file ``out``; returns the row count.
 
-    ``stage`` "refine" writes the planar sweep's refinement stage (no rows when it was not run).
+    ``stage`` "refine" writes the planar sweep's refinement stage (no rows when it was not run, or a
+    UserError naming the store when ``missing_stage_error``; nothing is written then).
     """
-    header, rows = sweep_table(read_store(store_path, stage)[1])
+    meta, designs = read_store(store_path, stage)
+    if stage and missing_stage_error and not meta:
+        first = read_store(store_path)[0]
+        kind = first.get("kind")
+        name = {"refine": "refinement"}.get(stage, stage)
+        why = (f"a {kind or 'non-planar'} sweep has none" if kind != "planar" else
+               "it was not run: it needs the whole screening and refine_top > 0")
+        raise UserError(f"holds no {name} stage ({why}); export the sweep itself without --{stage}",
+                        source=str(store_path))
+    header, rows = sweep_table(designs)
     with open(out, "w", newline="") as fh:
         w = csv.writer(fh)
         w.writerow(header)

@@ -30,9 +30,13 @@ def load_passive_config(path: str | None) -> dict:
         for k, v in data.items():
             if not isinstance(v, list) or not v or not all(
                     isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x) and x > 0 for x in v):
-                raise UserError("must be a non-empty list of positive finite numbers", source=str(path), field=k)
+                raise UserError(f"must be a non-empty list of positive finite numbers, got {v!r}", source=str(path),
+                                field=k)
+            if len(set(v)) != len(v):
+                raise UserError(f"values must be distinct, got {v!r}", source=str(path), field=k)
         if any(x >= 1 for x in data.get("l_p", [])):
-            raise UserError("proximal link lengths must be < 1 (l_d = 1 - l_p)", source=str(path), field="l_p")
+            raise UserError(f"proximal link lengths must be < 1 (l_d = 1 - l_p > 0), got {data['l_p']!r}",
+                            source=str(path), field="l_p")
     table = {k: [float(x) for x in data.get(k, PASSIVE_TABLE[k])] for k in _TABLE_KEYS}
     cfg = passive_config(radii=data.get("radii", DEFAULT_RADII))
     cfg["table"] = table

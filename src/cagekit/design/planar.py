@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import json
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -22,7 +23,7 @@ from cagekit.design.store import DesignResult
 from cagekit.design.topologies import D_VALUES, P_VALUES, PHI_VALUES, TOPOLOGIES, PlanarDesign, planar_designs
 from cagekit.errors import UserError
 
-__all__ = ["PlanarConfig", "default_objects", "score_planar_batch", "load_planar_config"]
+__all__ = ["PlanarConfig", "default_objects", "score_planar_batch", "load_planar_config", "check_engine_sizes"]
 
 
 def default_objects() -> list[str]:
@@ -71,38 +72,122 @@ class PlanarConfig:
         return planar_designs(self.topologies, self.p_values, self.d_values, self.phi_values)
 
 
+#: The command-line option each override of :func:`load_planar_config` comes from (named in errors).
+_OPTIONS = {"topologies": "--topologies", "per_joint": "--per-joint", "asymmetric": "--asymmetric",
+            "refine_top": "--refine-top"}
+#: Numeric ranges of the design parameters (SPEC section 7), as (low, high) closed bounds.
+_P_RANGE = (0.0, 0.5)
+_PHI_RANGE = (0.0, math.pi / 2)
+_EPS = 1e-12
+
+
+def _is_int(v) -> bool:
+    return isinstance(v, int) and not isinstance(v, bool)
+
+
+def _is_number(v) -> bool:
+    return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+
+
+def check_engine_sizes(sizes, source: str, field: str = "engine_sizes") -> dict:
+    """``sizes`` as {"1": [n1], "2": [n1, n2], "3": [n1, n2, n3]}: fast-engine joint-grid points per joint
+    (integers >= 2), by joints per finger."""
+    example = '{"1": [257], "2": [49, 25], "3": [25, 13, 13]}'
+    if not isinstance(sizes, Mapping):
+        raise UserError(f"must be a mapping of joints per finger (1, 2, 3) to a list of that many joint-grid "
+                        f"sizes (integers >= 2), e.g. {example}; got {sizes!r}", source=source, field=field)
+    extra = sorted(str(k) for k in sizes if str(k) not in ("1", "2", "3"))
+    if extra:
+        raise UserError(f"unknown joint count(s) {', '.join(extra)}; allowed: 1, 2, 3", source=source, field=field)
+    out = {}
+    for n in (1, 2, 3):
+        k = str(n)
+        v = sizes.get(k, sizes.get(n))
+        if (not isinstance(v, (list, tuple)) or len(v) != n
+                or not all(_is_int(s) and s >= 2 for s in v)):
+            raise UserError(f"needs a list of {n} integer(s) >= 2 for {n}-joint fingers (one joint-grid size per "
+                            f"joint), got {v!r}; e.g. {example}", source=source, field=field)
+        out[k] = [int(s) for s in v]
+    return out
+
+
 def load_planar_config(path: str | None, **overrides) -> PlanarConfig:
-    """Read a YAML sweep configuration (keys: the fields of :class:`PlanarConfig`)."""
+    """Read a YAML sweep configuration (keys: the fields of :class:`PlanarConfig`), checking every field.
+
+    ``overrides`` (not None) replace the file's values; they come from the command line, so errors in
+    them name the option (:data:`_OPTIONS`) instead of the file.
+    """
     from cagekit.design.config import read_settings
 
     data = read_settings(path, set(PlanarConfig.__dataclass_fields__))
-    data.update({k: v for k, v in overrides.items() if v is not None})
-    src = str(path) if path else "--config"
+    file_src = str(path) if path else "--config"
+    given = {k: v for k, v in overrides.items() if v is not None}
+    data.update(given)
+
+    def src(k: str) -> str:
+        return _OPTIONS.get(k, "--" + k.replace("_", "-")) if k in given else file_src
+
+    def fail(k: str, message: str):
+        # A command-line option is its own field: name it once.
+        raise UserError(message, source=src(k), field=None if k in given else k)
+
     for k in ("p_values", "d_values", "phi_values", "objects", "topologies"):
         if k in data:
             if not isinstance(data[k], (list, tuple)) or not data[k]:
-                raise UserError("must be a non-empty list", source=src, field=k)
+                fail(k, f"must be a non-empty list, got {data[k]!r}")
             data[k] = tuple(data[k])
     for t in data.get("topologies", ()):
-        if t not in TOPOLOGIES:
-            raise UserError(f"unknown topology {t!r}; allowed: {', '.join(TOPOLOGIES)}", source=src, field="topologies")
-    for k in ("nx", "ny", "nbeta", "per_joint"):
-        if k in data and (not isinstance(data[k], int) or isinstance(data[k], bool) or data[k] < 1):
-            raise UserError(f"must be a positive integer, got {data[k]!r}", source=src, field=k)
-    if "refine_top" in data and (not isinstance(data["refine_top"], int) or isinstance(data["refine_top"], bool)
-                                 or data["refine_top"] < 0):
-        raise UserError(f"must be an integer >= 0 (0: no refinement stage), got {data['refine_top']!r}", source=src,
-                        field="refine_top")
+        if not isinstance(t, str) or t not in TOPOLOGIES:
+            fail("topologies", f"unknown topology {t!r}; allowed: {', '.join(TOPOLOGIES)}")
+    if len(set(data.get("topologies", ()))) != len(data.get("topologies", ())):
+        fail("topologies", f"each topology may be given once, got {', '.join(data['topologies'])}")
+    minimum = {"nx": 2, "ny": 2, "nbeta": 1, "per_joint": 2}
+    for k, lo in minimum.items():
+        if k in data and (not _is_int(data[k]) or data[k] < lo):
+            why = {"nx": " (the gradient needs two positions)", "ny": " (the gradient needs two positions)",
+                   "per_joint": " (set points per joint: at least the two ends of each range)"}.get(k, "")
+            fail(k, f"must be an integer >= {lo}{why}, got {data[k]!r}")
+    if "asymmetric" in data and not isinstance(data["asymmetric"], bool):
+        fail("asymmetric", f"must be true or false, got {data['asymmetric']!r}")
+    if "refine_top" in data and (not _is_int(data["refine_top"]) or data["refine_top"] < 0):
+        fail("refine_top", f"must be an integer >= 0 (0: no refinement stage), got {data['refine_top']!r}")
     if "refine_levels" in data:
-        data["refine_levels"] = check_levels(data["refine_levels"], src)
+        data["refine_levels"] = check_levels(data["refine_levels"], src("refine_levels"))
+    if "engine_sizes" in data:
+        data["engine_sizes"] = check_engine_sizes(data["engine_sizes"], src("engine_sizes"))
     for k in ("p_values", "d_values", "phi_values"):
         for v in data.get(k, ()):
-            if not isinstance(v, (int, float)) or not math.isfinite(v):
-                raise UserError(f"values must be finite numbers, got {v!r}", source=src, field=k)
+            if not _is_number(v):
+                fail(k, f"values must be finite numbers, got {v!r}")
+        if k in data:
+            ids = [f"{v:.3f}" for v in data[k]]
+            if len(set(ids)) != len(ids):
+                fail(k, f"values must be distinct (design ids round them to 3 decimals), got {list(data[k])}")
+    for v in data.get("p_values", ()):
+        if not _P_RANGE[0] - _EPS <= v <= _P_RANGE[1] + _EPS:
+            fail("p_values", f"p (half the palm width) must be in [0, 0.5], got {v!r}")
+    for v in data.get("d_values", ()):
+        if not v > 0:
+            fail("d_values", f"d (the distal link length) must be > 0, got {v!r}")
+    for v in data.get("phi_values", ()):
+        if not _PHI_RANGE[0] - _EPS <= v <= _PHI_RANGE[1] + _EPS:
+            fail("phi_values", f"phi (the prismatic direction, rad) must be in [0, pi/2] = [0, {math.pi / 2:.6g}], "
+                               f"got {v!r}")
+    topologies = data.get("topologies", TOPOLOGIES)
+    if any(len(t) > 1 for t in topologies):
+        ps, ds = data.get("p_values", P_VALUES), data.get("d_values", D_VALUES)
+        bad = [(p, d) for p in ps for d in ds if not p + d < 1.0]
+        if bad:
+            p, d = bad[0]
+            k = "d_values" if "d_values" in data else "p_values"
+            fail(k, f"p + d must be < 1 for every (p, d) pair, so that fingers of more than one joint keep "
+                    f"links of length l = 1 - p - d > 0; got p = {p:g}, d = {d:g} (l = {1 - p - d:g})")
     from cagekit.geometry.shapes import parse_object
 
     for o in data.get("objects", ()):
-        parse_object(o, source=f"{src}: objects")
+        if not isinstance(o, str):
+            fail("objects", f"each object must be a spec string such as 'circle:radius=0.1', got {o!r}")
+        parse_object(o, source=f"{src('objects')}: objects")
     return PlanarConfig(**data)
 
 

@@ -24,6 +24,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from cagekit.errors import UserError
+from cagekit.paths import check_output_path
 
 __all__ = ["DesignResult", "STAGES", "SweepStore", "config_hash", "read_store"]
 
@@ -80,20 +81,28 @@ class SweepStore:
         from cagekit import __version__
 
         path = Path(path)
+        check_output_path(path, str(path))
         on_disk = path.exists() and path.stat().st_size > 0
         if stage and not on_disk:
             raise UserError(f"the {stage} stage needs the sweep's first stage in this file", source=str(path))
-        con = cls._connect(path)
+        try:
+            con = cls._connect(path)
+        except sqlite3.DatabaseError as exc:
+            raise cls._not_a_store(path, exc) from None
         store = cls(path, con, stage)
         p = store._p
-        exists = on_disk and store.has_stage()
-        if exists and not resume:
+        try:
+            exists = on_disk and store.has_stage()
+            if exists and not resume:
+                con.close()
+                raise UserError("already exists; pass --resume to continue that sweep, or choose another --out",
+                                source=str(path))
+            meta = store.meta() if exists else {}
+        except sqlite3.DatabaseError as exc:
             con.close()
-            raise UserError("already exists; pass --resume to continue that sweep, or choose another --out",
-                            source=str(path))
+            raise cls._not_a_store(path, exc) from None
         h = config_hash(config)
         if exists:
-            meta = store.meta()
             if meta.get("kind") != kind or meta.get("config_hash") != h:
                 con.close()
                 raise UserError(f"holds a different sweep{' ' + stage + ' stage' if stage else ''} (kind "
@@ -120,13 +129,21 @@ class SweepStore:
         path = Path(path)
         if not path.is_file():
             raise UserError("sweep results file not found", source=str(path))
+        con = None
         try:
             con = cls._connect(path)
             store = cls(path, con, stage)
             store.meta()
         except sqlite3.DatabaseError as exc:
-            raise UserError(f"not a cagekit sweep database ({exc})", source=str(path)) from None
+            if con is not None:
+                con.close()
+            raise cls._not_a_store(path, exc) from None
         return store
+
+    @staticmethod
+    def _not_a_store(path: Path, exc: Exception) -> UserError:
+        return UserError(f"not a cagekit sweep database ({exc}); give a file written by 'cagekit sweep', or a new "
+                         "path", source=str(path))
 
     def has_stage(self) -> bool:
         """Whether this store's stage was created (always true for the first stage of a sweep file)."""

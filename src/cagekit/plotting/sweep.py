@@ -97,6 +97,14 @@ def planar_design_space(rows: list[dict], config: dict, path=None):
     return fig
 
 
+def _cell_edges(values) -> tuple[float, float]:
+    """Outer edges of image cells centred on the sorted ``values`` (a single value gets a cell of 10%
+    of its size, or 0.1), so that each cell sits on its parameter value and no axis range is empty."""
+    v = np.asarray(values, dtype=float)
+    step = (v[-1] - v[0]) / (len(v) - 1) if len(v) > 1 else max(0.1 * abs(v[0]), 0.1)
+    return float(v[0] - step / 2), float(v[-1] + step / 2)
+
+
 def passive_design_space(rows: list[dict], config: dict, path=None):
     """The dissertation-style grid of the passive sweep: rows palm width, columns pulley ratio
     r_d / r_p, each panel proximal link length (x) against stiffness ratio k_d / k_p (y), colour c_T."""
@@ -122,7 +130,7 @@ def passive_design_space(rows: list[dict], config: dict, path=None):
         for b in range(len(rd)):
             ax = axs[len(pw) - 1 - a, b]  # palm width grows upward
             m = ax.imshow(img[a, b], origin="lower", aspect="auto", cmap="magma", vmin=0, vmax=vmax,
-                          extent=(lp[0], lp[-1], kd[0] / kp, kd[-1] / kp), interpolation="nearest")
+                          extent=(*_cell_edges(lp), *_cell_edges(kd / kp)), interpolation="nearest")
             bp = best["params"]
             if abs(bp["p_w"] - pw[a]) < 1e-12 and abs(bp["r_d"] - rd[b]) < 1e-12:
                 ax.plot(bp["l_p"], bp["k_d"] / kp, "c*", ms=9, mec="k")
