@@ -8,7 +8,10 @@ import os
 
 from hypothesis import settings
 
-from tests.common import any_shape, hand_t42f, left_finger, right_finger  # noqa: F401
+from tests.common import any_shape, hand_t42f, left_finger, right_finger
+
+# The shared fixtures, made visible to every test module.
+__all__ = ["any_shape", "hand_t42f", "left_finger", "right_finger"]
 
 settings.register_profile("ci", derandomize=True)
 settings.register_profile("explore", derandomize=False)

@@ -216,3 +216,25 @@ def test_support_and_min_y_match_dense_outline(any_shape, beta):
     u = np.stack([np.cos(ang), np.sin(ang)], axis=-1)
     body = any_shape.outline(4096)
     assert_allclose(any_shape.support(u), (u @ body.T).max(axis=1), atol=1e-7)
+
+
+def test_self_intersecting_polygon_rejected():
+    # The hull of these five points is a convex pentagon, but in this order the edges
+    # (0.1, 0.1)-(0, 0.1) and (0.05, 0.2)-(0, 0) cross: not the hull's boundary.
+    with pytest.raises(UserError, match="self-intersecting") as exc:
+        parse_object("polygon:vertices=0 0;0.1 0;0.1 0.1;0 0.1;0.05 0.2")
+    assert exc.value.field == "vertices"
+    # The same vertices in boundary order, either way round, from any start, are accepted.
+    ccw = parse_object("polygon:vertices=0 0;0.1 0;0.1 0.1;0.05 0.2;0 0.1")
+    assert parse_object("polygon:vertices=0.05 0.2;0.1 0.1;0.1 0;0 0;0 0.1") == ccw
+    assert parse_object("polygon:vertices=0 0;0.1 0;0.1 0.1;0.05 0.2;0 0.1;0 0") == ccw  # closed ring
+    with pytest.raises(UserError, match="repeated"):
+        parse_object("polygon:vertices=0 0;0.1 0;0.1 0;0 0.1")
+
+
+@pytest.mark.parametrize("spec,key", [("circle:radius=0.1,radius=0.2", "radius"),
+                                      ("rect:width=0.1,height=0.2,width=0.3", "width")])
+def test_duplicate_object_parameters_rejected(spec, key):
+    with pytest.raises(UserError, match="twice") as exc:
+        parse_object(spec)
+    assert exc.value.field == key and key in str(exc.value)

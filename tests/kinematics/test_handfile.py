@@ -177,3 +177,51 @@ def test_unknown_builtin_lists_builtins():
 def test_user_error_is_value_error():
     # The CLI catches UserError; library users may catch ValueError.
     assert issubclass(UserError, ValueError)
+
+
+def test_yaml_12_floats():
+    from cagekit.kinematics.filefields import load_yaml
+
+    d = load_yaml("a: 1e-3\nb: [0, 1e-12]\nc: 1E5\nd: -2e+4\ne: 2.5e3\nf: 1.5\ng: 3\n"
+                  "s1: pi/2\ns2: '1e-3'\ns3: 1e\ns4: e5\ns5: R\n")
+    assert d["a"] == 0.001 and d["b"] == [0, 1e-12] and d["c"] == 1e5 and d["d"] == -2e4 and d["e"] == 2500.0
+    assert d["f"] == 1.5 and d["g"] == 3 and isinstance(d["g"], int)
+    assert [d[k] for k in ("s1", "s2", "s3", "s4", "s5")] == ["pi/2", "1e-3", "1e", "e5", "R"]
+    import yaml
+
+    assert yaml.safe_load("a: 1e-3")["a"] == "1e-3"  # the global SafeLoader is left alone
+
+
+def test_hand_file_reads_exponent_numbers(tmp_path):
+    p = tmp_path / "h.yaml"
+    p.write_text("name: e\npalm_width: 0.5\nfinger:\n  joints:\n    - {type: R, length: 1e-3, range: [0, 1e-12]}\n"
+                 "    - {type: R, length: 1e-3}\n  coupling: {pulley_radii: [1e-1, 7.5e-2], stiffness: [1e-2, 1e-2]}\n")
+    h = load_hand(str(p))
+    assert h.fingers[0].joints[0].length == 1e-3 and h.fingers[0].joints[0].range == (0.0, 1e-12)
+    assert h.fingers[0].coupling.stiffness == (0.01, 0.01)
+
+
+def test_revolute_range_at_most_one_turn(tmp_path):
+    base = "name: r\nfingers:\n  - base: [0.25, 0]\n    joints:\n      - {type: R, length: 1, range: [%s]}\n"
+    p = tmp_path / "r.yaml"
+    p.write_text(base % "0, 100")
+    with pytest.raises(UserError, match="2\\*pi") as exc:
+        load_hand(str(p))
+    assert exc.value.field == "fingers[0].joints[0].range"
+    p.write_text(base % "-3.141592653589793, 3.141592653589793")
+    assert load_hand(str(p)).fingers[0].joints[0].range[1] == pytest.approx(math.pi)
+
+
+def test_spatial_hands_rejected_with_a_pointer(tmp_path):
+    with pytest.raises(UserError, match="spatial hand") as exc:
+        load_hand("spatial:t42f")
+    assert "rank spatial" in str(exc.value) and "not found" not in str(exc.value)
+    p = tmp_path / "s.yaml"
+    p.write_text("kind: spatial\nname: s\nfingers: []\n")
+    with pytest.raises(UserError, match="spatial hand"):
+        load_hand(str(p))
+    with pytest.raises(UserError, match="kind"):
+        hand_from_dict({"kind": "weird", "name": "x", "fingers": []})
+    # kind: planar is accepted
+    h = hand_from_dict({"kind": "planar", "palm_width": 0.5, "finger": {"joints": [{"type": "R", "length": 1}]}})
+    assert len(h.fingers) == 2

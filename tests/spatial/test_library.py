@@ -115,3 +115,34 @@ def test_hand_file_errors_name_the_field():
         spatial_hand_from_dict(bad)
     with pytest.raises(UserError, match="unknown built-in spatial hand"):
         load_spatial_hand("spatial:nope")
+
+
+def test_hand_file_palm_and_link_lengths():
+    finger = {"joints": [{"type": "R", "a": 0.5}]}
+    for palm in ([-1, 0], [0.3, 0], [0, 0.2]):
+        with pytest.raises(UserError, match="> 0") as exc:
+            spatial_hand_from_dict({"kind": "spatial", "palm": palm, "fingers": [finger]}, source="h.yaml")
+        assert exc.value.field == "palm" and exc.value.source == "h.yaml"
+    flat = {"joints": [{"type": "R", "a": 0, "d": 0}, {"type": "R", "alpha": "pi/2"}]}
+    with pytest.raises(UserError, match="zero length") as exc:
+        spatial_hand_from_dict({"kind": "spatial", "fingers": [finger, flat]})
+    assert exc.value.field == "fingers[1].joints"
+    # a single offset d or a prismatic slider is a link
+    assert spatial_hand_from_dict({"kind": "spatial", "fingers": [{"joints": [{"type": "R", "d": 0.3}]}]})
+    assert spatial_hand_from_dict({"kind": "spatial", "fingers": [{"joints": [{"type": "P", "d": 0.3}]}]})
+
+
+def test_planar_hand_file_recognised():
+    planar = {"name": "p", "palm_width": 0.5, "finger": {"joints": [{"type": "R", "length": 1.0}]}}
+    with pytest.raises(UserError, match="planar hand") as exc:
+        spatial_hand_from_dict(planar, source="p.yaml")
+    assert "kind: spatial" in str(exc.value) and "unknown key" not in str(exc.value)
+    explicit = {"name": "p", "fingers": [{"side": "left", "base": [0.2, 0], "joints": [{"type": "R", "length": 1}]}]}
+    with pytest.raises(UserError, match="planar hand"):
+        spatial_hand_from_dict(explicit)
+
+
+def test_builtin_spatial_hands_still_load():
+    for name in builtin_spatial_hands():
+        h = load_spatial_hand(f"spatial:{name}")
+        assert all(v > 0 for v in h.palm)

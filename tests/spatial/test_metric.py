@@ -48,7 +48,7 @@ def test_rotation_vector_round_trip_and_composition():
 
 def test_gradient_of_a_linear_energy_is_exact():
     # U = g . (x, y, z, rho phi_x, rho phi_y, rho phi_z) locally: the stencil returns -g
-    rho, h = 0.26, 0.025
+    h = 0.025
     g = np.array([0.3, -1.2, 0.5, 0.7, -0.1, 0.25])
     offsets = np.zeros((13, 6))
     for k in range(6):

@@ -46,7 +46,10 @@ def register(subparsers) -> None:
     p.add_argument("--setpoint", required=True, metavar="T1,T2,...", help=SETPOINT_HELP)
     p.add_argument("--engine", choices=ENGINES, default="fast",
                    help="fast: the compiled engine (default); reference: the direct constrained optimiser (slow)")
-    p.add_argument("--json", action="store_true", help="print one JSON object (the contract above) instead of a table")
+    p.add_argument("--json", action="store_true",
+                   help="print one JSON object instead of a table: {valid, energy (the hand's U*), fingers: "
+                        "[{energy, displaced (joint positions)}, ...]}; at an invalid pose (the object overlaps the "
+                        "palm or an open finger) valid is false and the energies and displaced values are null")
     p.set_defaults(func=run)
 
 

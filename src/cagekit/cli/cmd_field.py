@@ -12,6 +12,7 @@ import argparse
 import json
 import time
 
+from cagekit.cli._checks import check_field_memory, check_out, memory_error
 from cagekit.cli._args import HAND_HELP, OBJECT_HELP
 
 
@@ -86,15 +87,20 @@ def run(args) -> int:
     ny = positive_int("--ny", args.ny, 2)
     nb = positive_int("--nbeta", args.nbeta, 1)
     per = positive_int("--per-joint", args.per_joint, 2)
-    hand = load_hand_arg(args.hand)
-    shape = load_object_arg(args.object)
     if not str(args.out).endswith(".npz"):
         raise UserError(f"the field file must end in .npz, got {args.out!r}", source="--out")
-    grid = PoseGrid.default(hand, shape, nx, ny, nb)
-    sps = setpoint_grid(hand, per)
+    check_out(args.out, "--out", "field")
+    hand = load_hand_arg(args.hand)
+    shape = load_object_arg(args.object)
+    check_field_memory(hand, shape, nx, ny, nb, per, copies=2)
     t0 = time.perf_counter()
-    field = compute_field_progress(hand, shape, grid, finger_setpoints=sps, engine=args.engine,
-                                   progress=not args.quiet, meta={"per_joint": per})
+    try:
+        grid = PoseGrid.default(hand, shape, nx, ny, nb)
+        sps = setpoint_grid(hand, per)
+        field = compute_field_progress(hand, shape, grid, finger_setpoints=sps, engine=args.engine,
+                                       progress=not args.quiet, meta={"per_joint": per})
+    except MemoryError as exc:
+        raise memory_error(exc) from None
     elapsed = time.perf_counter() - t0
     try:
         path = field.save(args.out)

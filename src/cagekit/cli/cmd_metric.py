@@ -51,7 +51,10 @@ def register(subparsers) -> None:
     p.add_argument("--no-containment", action="store_true",
                    help="cage strength from the opening alone (SPEC's formula), also when the object lies outside "
                         "the grasp polygon")
-    p.add_argument("--json", action="store_true", help="print one JSON object (the contract above) instead of a table")
+    p.add_argument("--json", action="store_true",
+                   help="print one JSON object instead of a table: {H, M_avg, U_max, objects: [{object (the SPEC as "
+                        "typed), H_O, Q (valid poses), mean_radius, mean_cage_radius}, ...]} (spatial hands: H, H_O "
+                        "and mean_cage_radius null)")
     p.set_defaults(func=run)
 
 
@@ -63,6 +66,7 @@ def run(args) -> int:
 
         return run_spatial_metric(args)
     from cagekit.cli._args import load_hand_arg, load_object_arg, positive_int
+    from cagekit.cli._checks import check_field_memory, memory_error
     from cagekit.metrics.scores import hand_scores
 
     nx = positive_int("--nx", args.nx, 2)
@@ -71,8 +75,13 @@ def run(args) -> int:
     per = positive_int("--per-joint", args.per_joint, 2)
     hand = load_hand_arg(args.hand)
     shapes = [load_object_arg(s) for s in args.object]
+    for s in shapes:  # one object's field at a time
+        check_field_memory(hand, s, nx, ny, nb, per, metric=True)
     t0 = time.perf_counter()
-    res = hand_scores(hand, shapes, nx=nx, ny=ny, nbeta=nb, per_joint=per, containment=not args.no_containment)
+    try:
+        res = hand_scores(hand, shapes, nx=nx, ny=ny, nbeta=nb, per_joint=per, containment=not args.no_containment)
+    except MemoryError as exc:
+        raise memory_error(exc) from None
     elapsed = time.perf_counter() - t0
     out = res.to_dict(specs=args.object)
     if args.json:

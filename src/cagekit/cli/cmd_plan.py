@@ -106,7 +106,7 @@ def register(subparsers) -> None:
         formatter_class=argparse.RawDescriptionHelpFormatter)
     ex.add_argument("--out-dir", required=True, metavar="DIR", help="where to write the three libraries")
     ex.add_argument("--goals", type=int, default=100, metavar="N", help="trials per library (default 100)")
-    ex.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    ex.add_argument("--seed", type=int, default=0, help="random seed, >= 0 (default 0)")
     ex.add_argument("--step-length", type=_step_length, metavar="L|grid",
                     help="see 'plan run' (default: until the object rests)")
     ex.add_argument("--edges", choices=EDGE_NAMES, default="settle", help="edge model (default settle; see 'plan run')")
@@ -145,7 +145,8 @@ def _edges_options(p) -> None:
 def _run_options(p) -> None:
     """Options shared by ``plan run`` and ``plot plan``."""
     p.add_argument("--goals", type=int, default=100, metavar="N", help="number of trials (default 100)")
-    p.add_argument("--seed", type=int, default=0, help="seed of the start/goal draws and the plant noise (default 0)")
+    p.add_argument("--seed", type=int, default=0, help="seed of the start/goal draws and the plant noise, >= 0 "
+                   "(default 0)")
     p.add_argument("--plant", choices=PLANT_NAMES, default="model",
                    help="model: the energy model (the object follows the chosen map downhill until it rests); "
                         "mujoco: the physics engine (needs the cagekit[sim] extra)")
@@ -155,7 +156,7 @@ def _run_options(p) -> None:
                    help="settle edges: most simulated inputs (descents) per re-planning step (default 400)")
     p.add_argument("--eta", type=float, metavar="D",
                    help="success radius around the goal (default: one grid spacing, the larger of x and y)")
-    p.add_argument("--max-iter", type=int, default=50, metavar="K", help="steps before giving up (default 50)")
+    p.add_argument("--max-iter", type=int, default=50, metavar="K", help="steps before giving up, >= 1 (default 50)")
     p.add_argument("--position-noise", type=float, default=0.0, metavar="SIGMA",
                    help="model plant: std of the error of each rest position, length units (default 0)")
     p.add_argument("--actuation-noise", type=float, default=0.0, metavar="SIGMA",
@@ -198,7 +199,9 @@ def _check_run_args(args, field) -> dict:
 
     positive_int("--m", args.m)
     positive_int("--budget", args.budget)
-    positive_int("--max-iter", args.max_iter, 0)
+    positive_int("--max-iter", args.max_iter, 1)
+    if getattr(args, "seed", None) is not None:
+        positive_int("--seed", args.seed, 0)  # numpy seeds are >= 0
     if getattr(args, "goals", None) is not None:
         positive_int("--goals", args.goals)
     if args.eta is not None and not (math.isfinite(args.eta) and args.eta > 0):
@@ -272,6 +275,7 @@ def _parse_grid(text: str):
 
 def run_library(args) -> int:
     from cagekit.cli._args import load_hand_arg, load_object_arg, positive_int
+    from cagekit.cli._checks import check_out
     from cagekit.errors import UserError
     from cagekit.planning.graph import build_graph
     from cagekit.planning.library import build_library, library_grid
@@ -279,6 +283,7 @@ def run_library(args) -> int:
     n = positive_int("--inputs", args.inputs, 2)
     if not str(args.out).endswith(".npz"):
         raise UserError(f"the library file must end in .npz, got {args.out!r}", source="--out")
+    check_out(args.out, "--out", "library")
     nx, ny, bounds = _parse_grid(args.grid)
     hand = load_hand_arg(args.hand)
     shape = load_object_arg(args.object)
@@ -300,13 +305,22 @@ def run_library(args) -> int:
     return 0
 
 
+def load_library_arg(path):
+    """:func:`cagekit.planning.library.load_library`, after checking that ``path`` is a cagekit .npz
+    (a text file gives a clear error instead of numpy's)."""
+    from cagekit.cli._checks import check_npz
+    from cagekit.planning.library import load_library
+
+    check_npz(path, "library", "cagekit plan library")
+    return load_library(path)
+
+
 def run_graph(args) -> int:
     import numpy as np
 
     from cagekit.planning.analysis import graph_summary, strong_components, summed_distances
-    from cagekit.planning.library import load_library
 
-    field = load_library(args.library)
+    field = load_library_arg(args.library)
     graph = _graph(field, args)
     summary = graph_summary(graph)
     if args.json:
@@ -329,11 +343,10 @@ def run_graph(args) -> int:
 
 
 def run_run(args) -> int:
-    from cagekit.planning.library import load_library
     from cagekit.planning.loop import default_eta, run_trials
     from cagekit.planning.planner import Planner
 
-    field = load_library(args.library)
+    field = load_library_arg(args.library)
     opts = _check_run_args(args, field)
     graph = _graph(field, args)
     planner = Planner(field, graph, m=args.m, eta=default_eta(field) if args.eta is None else args.eta,
@@ -368,6 +381,7 @@ def run_example(args) -> int:
     from cagekit.planning.loop import run_trials
 
     positive_int("--goals", args.goals)
+    positive_int("--seed", args.seed, 0)
     out = Path(args.out_dir)
     try:
         out.mkdir(parents=True, exist_ok=True)

@@ -47,7 +47,8 @@ def register(subparsers) -> None:
     s.add_argument("--preset", choices=("test", "fast", "standard", "fine"), default="standard",
                    help="resolution (default standard: the whole library in about 9 minutes on two cores, the "
                         "Allegro in about 2.5; fast: a few minutes; test: seconds)")
-    s.add_argument("--json", action="store_true", help="print the JSON contract above")
+    s.add_argument("--json", action="store_true", help="print one JSON object: {elapsed_s, hands: [{name, actuators, M_avg}, ...]}, the "
+                   "hands sorted by M_avg (highest first)")
     s.add_argument("--detail", action="store_true", help="with --json: per-hand times, pose counts and settings")
     s.add_argument("--figure", metavar="FIG.png", help="also draw the ranking chart")
     s.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
@@ -83,12 +84,12 @@ def run_spatial(args) -> int:
     from cagekit.spatial.metric import DEFAULT_OBJECTS, hand_m_avg
     from cagekit.spatial.objects import parse_solid
 
-    hands = [load_spatial_hand(r) for r in _hand_refs(args.hands)]
-    objects = [parse_solid(o).spec for o in (args.object or DEFAULT_OBJECTS)]
     if args.figure:
         from cagekit.cli.plot_field import check_figure_path
 
-        check_figure_path(args.figure)
+        check_figure_path(args.figure, "--figure")
+    hands = [load_spatial_hand(r) for r in _hand_refs(args.hands)]
+    objects = [parse_solid(o).spec for o in (args.object or DEFAULT_OBJECTS)]
     t0 = time.perf_counter()
     results = []
     for h in hands:

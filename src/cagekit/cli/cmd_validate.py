@@ -47,7 +47,7 @@ def register(subparsers) -> None:
     p.add_argument("--friction", default="0,0.2,0.5,1.0", metavar="MU1,MU2,...",
                    help="friction coefficients to test (default 0,0.2,0.5,1.0)")
     p.add_argument("--trials", type=int, default=20, metavar="N", help="trials per friction (default 20)")
-    p.add_argument("--seed", type=int, default=0, metavar="S", help="random seed of the trials (default 0)")
+    p.add_argument("--seed", type=int, default=0, metavar="S", help="random seed of the trials, >= 0 (default 0)")
     p.add_argument("--protocol", choices=("held", "free"), default="held",
                    help="held (default): the object is held while the fingers close, then released; free: the "
                         "fingers sweep in (servo commands ramped over 1 s) and push the free object")
@@ -58,7 +58,9 @@ def register(subparsers) -> None:
     p.add_argument("--out", metavar="RESULTS.json",
                    help="also write every trial (inputs, poses, model predictions, simulated paths) for "
                         "'cagekit plot validate'")
-    p.add_argument("--json", action="store_true", help="print the per-friction JSON list (the contract above)")
+    p.add_argument("--json", action="store_true", help="print a JSON list, one object per friction coefficient: {friction, trials, "
+                   "settle_error_median, settle_error_p90, direction_cosine_median, ejected, ...} (see the "
+                   "module documentation of cagekit.cli.cmd_validate for every key)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=run)
 
@@ -68,11 +70,13 @@ def run(args) -> int:
     from pathlib import Path
 
     from cagekit.cli._args import load_hand_arg, load_object_arg, parse_floats, positive_int
+    from cagekit.cli._checks import check_out
     from cagekit.errors import UserError
     from cagekit.sim import require_mujoco
     from cagekit.sim.experiment import run_experiment
     from cagekit.sim.mjcf import SimParams
 
+    positive_int("--seed", args.seed, 0)  # numpy seeds are >= 0
     require_mujoco()
     frictions = parse_floats(args.friction, "--friction")
     if any(mu < 0 for mu in frictions):
@@ -86,6 +90,8 @@ def run(args) -> int:
         raise UserError(f"must be a positive number of seconds, got {args.max_time}", source="--max-time")
     if args.out and not str(args.out).endswith(".json"):
         raise UserError(f"the results file must end in .json, got {args.out!r}", source="--out")
+    if args.out:
+        check_out(args.out, "--out", "results")
     hand = load_hand_arg(args.hand)
     shape = load_object_arg(args.object)
     exp = run_experiment(hand, shape, frictions, trials, args.seed, SimParams(thickness=args.thickness),

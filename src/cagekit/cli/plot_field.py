@@ -57,7 +57,11 @@ def register(subparsers) -> None:
     p.add_argument("--nbeta", type=int, default=6, help="with --object: orientations (default 6; circles: 1)")
     p.add_argument("--out", required=True, metavar="FIG.png", help="where to write the figure")
     p.add_argument("--dpi", type=int, default=120, help="resolution (default 120)")
-    p.add_argument("--json", action="store_true", help="print what was drawn as JSON on stdout")
+    p.add_argument("--json", action="store_true",
+                   help="print what was drawn as JSON on stdout: {out, input, setpoint, beta_index, pose (x, y, beta "
+                        "of the displayed pose, null if none), energy (U* there, null at an invalid pose), held (true "
+                        "when the hand holds the object at that pose: it cannot leave without climbing an energy "
+                        "barrier; false otherwise; null only when energy is null)}")
     p.set_defaults(func=run)
 
 
@@ -65,6 +69,7 @@ def _field_on_the_fly(args):
     import numpy as np
 
     from cagekit.cli._args import load_hand_arg, load_object_arg, positive_int
+    from cagekit.cli._checks import check_field_memory, memory_error
     from cagekit.energy.field import PoseGrid, check_setpoints, compute_field, setpoint_grid
     from cagekit.errors import UserError
 
@@ -75,11 +80,16 @@ def _field_on_the_fly(args):
     hand = load_hand_arg(args.source)
     shape = load_object_arg(args.object)
     sp = check_setpoints(hand, np.asarray(parse_setpoint_text(args.setpoint), dtype=float))
-    grid = PoseGrid.default(hand, shape, positive_int("--nx", args.nx, 2), positive_int("--ny", args.ny, 2),
-                            positive_int("--nbeta", args.nbeta, 1))
+    nx, ny = positive_int("--nx", args.nx, 2), positive_int("--ny", args.ny, 2)
+    nb = positive_int("--nbeta", args.nbeta, 1)
     per = positive_int("--per-joint", args.per_joint, 2)
-    sps = [np.vstack([g, s[None, :]]) for g, s in zip(setpoint_grid(hand, per), hand.split(sp))]
-    field = compute_field(hand, shape, grid, finger_setpoints=sps, displaced=True)
+    check_field_memory(hand, shape, nx, ny, nb, per, extra_inputs=1)
+    try:
+        grid = PoseGrid.default(hand, shape, nx, ny, nb)
+        sps = [np.vstack([g, s[None, :]]) for g, s in zip(setpoint_grid(hand, per), hand.split(sp))]
+        field = compute_field(hand, shape, grid, finger_setpoints=sps, displaced=True)
+    except MemoryError as exc:
+        raise memory_error(exc) from None
     from cagekit.plotting.field import input_index_for
 
     return field, input_index_for(field, sp)[0]
@@ -90,6 +100,7 @@ def _field_from_file(args):
 
     import numpy as np
 
+    from cagekit.cli._checks import check_npz
     from cagekit.energy.field import check_setpoints, load_field
     from cagekit.errors import UserError
     from cagekit.plotting.field import input_index_for, input_label
@@ -98,6 +109,7 @@ def _field_from_file(args):
     if not path.is_file():
         raise UserError("field file not found (write one with 'cagekit field', or give a HAND with --object)",
                         source=str(path))
+    check_npz(path, "field", "cagekit field")
     field = load_field(path)
     if args.input is not None and args.setpoint is not None:
         raise UserError("give --input or --setpoint, not both", source="--input")
@@ -114,27 +126,51 @@ def _field_from_file(args):
     return field, i
 
 
-def check_figure_path(path) -> None:
-    """UserError unless matplotlib can write the format of ``path``'s suffix."""
+def check_figure_path(path, option: str = "--out") -> None:
+    """UserError (naming ``option``) unless matplotlib can write the format of ``path``'s suffix and
+    the path can be created (:func:`cagekit.cli._args.check_output_path`: its folder exists).
+
+    Called before any work, so that a bad ``--out`` fails at once.
+    """
     from pathlib import Path
 
     from matplotlib.backend_bases import FigureCanvasBase
 
+    from cagekit.cli._checks import check_out
     from cagekit.errors import UserError
 
     fmts = FigureCanvasBase.get_supported_filetypes()
     suffix = Path(path).suffix.lower().lstrip(".")
     if suffix not in fmts:
         raise UserError(f"unsupported figure format {suffix or '(no suffix)'!r}; use one of: "
-                        f"{', '.join(sorted(fmts))}", source="--out")
+                        f"{', '.join(sorted(fmts))}", source=option)
+    check_out(path, option, "figure")
+
+
+def _held(field, i, info, held_mask):
+    """The ``held`` of ``--json``: whether the hand holds the object at the displayed pose.
+
+    True when that pose lies in the held region of the input (``cagekit.plotting.field.held_mask``:
+    a valid pose the object cannot leave without climbing an energy barrier), False at any other pose
+    where the energy is defined (whether the pose is the default settled one or given with --pose);
+    null only where it is undefined: no pose is displayed (the field has no valid pose) or the pose is
+    invalid (the object overlaps the palm or an open finger: ``energy`` is null too).
+    """
+    idx = info.get("pose_index")
+    if idx is None or info.get("energy") is None:
+        return None
+    return bool(held_mask(field, i)[tuple(int(v) for v in idx)])
 
 
 def run(args) -> int:
     import numpy as np
 
     from cagekit.errors import UserError
-    from cagekit.plotting.field import save_field_figure
+    from cagekit.plotting.field import held_mask, save_field_figure
 
+    if args.dpi < 10:
+        raise UserError(f"must be at least 10, got {args.dpi}", source="--dpi")
+    check_figure_path(args.out)
     field, i = _field_on_the_fly(args) if args.object is not None else _field_from_file(args)
     nb = len(field.grid.beta)
     k = args.beta_index
@@ -148,9 +184,6 @@ def run(args) -> int:
         pose_index = (int(np.argmin(np.abs(g.x - x))), int(np.argmin(np.abs(g.y - y))), ib)
     if args.vmax is not None and not (np.isfinite(args.vmax) and args.vmax > 0):
         raise UserError(f"must be a positive number, got {args.vmax}", source="--vmax")
-    if args.dpi < 10:
-        raise UserError(f"must be at least 10, got {args.dpi}", source="--dpi")
-    check_figure_path(args.out)
     try:
         info = save_field_figure(field, args.out, i, k, pose_index, vmax=args.vmax, arrows=not args.no_arrows,
                                  dpi=args.dpi)
@@ -159,7 +192,7 @@ def run(args) -> int:
     result = {"out": str(args.out), "input": int(i), "setpoint": [float(v) for v in field.inputs[i]],
               "beta_index": int(info["beta_index"]),
               "pose": None if info["pose"] is None else [float(v) for v in info["pose"]],
-              "energy": info["energy"], "held": info["held"]}
+              "energy": info["energy"], "held": _held(field, i, info, held_mask)}
     if args.json:
         print(json.dumps(result))
     else:

@@ -35,16 +35,15 @@ def register(subparsers) -> None:
 
 
 def run(args) -> int:
-    from cagekit.cli.cmd_plan import _graph
+    from cagekit.cli.cmd_plan import _graph, load_library_arg
     from cagekit.cli.plot_field import check_figure_path
     from cagekit.errors import UserError
-    from cagekit.planning.library import load_library
     from cagekit.plotting.planning import graph_figure
 
     if args.dpi < 10:
         raise UserError(f"must be at least 10, got {args.dpi}", source="--dpi")
     check_figure_path(args.out)
-    field = load_library(args.library)
+    field = load_library_arg(args.library)
     fig, info = graph_figure(field, _graph(field, args), dpi=args.dpi)
     try:
         fig.savefig(args.out, bbox_inches="tight", pad_inches=0.12)

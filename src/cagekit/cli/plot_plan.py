@@ -64,10 +64,9 @@ def run(args) -> int:
     import numpy as np
 
     from cagekit.cli._args import parse_floats
-    from cagekit.cli.cmd_plan import _check_run_args, _graph
+    from cagekit.cli.cmd_plan import _check_run_args, _graph, load_library_arg
     from cagekit.cli.plot_field import check_figure_path
     from cagekit.errors import UserError
-    from cagekit.planning.library import load_library
     from cagekit.planning.loop import default_eta, run_closed_loop
     from cagekit.planning.plant import make_plant
     from cagekit.planning.planner import Planner
@@ -76,7 +75,7 @@ def run(args) -> int:
     if args.dpi < 10:
         raise UserError(f"must be at least 10, got {args.dpi}", source="--dpi")
     check_figure_path(args.out)
-    field = load_library(args.library)
+    field = load_library_arg(args.library)
     opts = _check_run_args(args, field)
     if args.map is not None and not 0 <= args.map < field.n_inputs:
         raise UserError(f"must be an input index from 0 to {field.n_inputs - 1}, got {args.map}", source="--map")

@@ -109,13 +109,23 @@ def hand_view(hand, solid, u, pose=None):
     from cagekit.plotting.spatial import hand_figure
     from cagekit.spatial.engine import finger_energy
 
+    from cagekit.spatial.objects import solid_min_z
+
     if pose is None:
         pose = np.array([0.0, 0.0, 0.5 * solid.side + 0.2, 0.0, 0.0, 0.0])
+    # An invalid pose has no energy (as for 'cagekit energy', which reports "invalid pose"): say so
+    # instead of drawing a figure with U* = 0.
+    zmin = float(solid_min_z(solid, pose))
+    if zmin < -1e-9:
+        raise UserError(f"invalid pose: the object overlaps the palm (its lowest point is at z = {zmin:.3g}; the "
+                        "palm is the plane z = 0, objects live at z >= 0): choose a pose above the palm",
+                        source="--pose")
     commanded, displaced, energy = [], [], 0.0
     for f, uf in zip(hand.fingers, hand.split(u)):
         e, d = finger_energy(f, solid, pose[None], uf[None])
         if not np.isfinite(e[0, 0]):
-            raise UserError(f"the object overlaps the open finger {f.name!r} at this pose", source="--pose")
+            raise UserError(f"invalid pose: the object overlaps the open finger {f.name!r} at this pose (no "
+                            "energy): choose another pose", source="--pose")
         commanded.append(_commanded(f, uf))
         displaced.append(d[0, 0])
         energy += float(e[0, 0])

@@ -219,8 +219,23 @@ def _ccw(p: np.ndarray) -> np.ndarray:
     return p[order]
 
 
+def _boundary_order(hull_indices, n: int) -> bool:
+    """True when the vertex order 0, 1, ..., n-1 walks the hull (given counter-clockwise) either way round."""
+    h = list(int(i) for i in hull_indices)
+    k = h.index(0)
+    h = h[k:] + h[:k]
+    return h == list(range(n)) or h == [0] + list(range(n - 1, 0, -1))
+
+
 def polygon(vertices, *, source: str | None = None) -> Shape:
-    """A convex polygon with the given vertices (body frame, any order); at least 3, not collinear."""
+    """A convex polygon with the given vertices (body frame); at least 3, distinct, not collinear.
+
+    The vertices are listed in order around the boundary, counter-clockwise or clockwise, starting
+    anywhere (the shape stores them counter-clockwise).  Every vertex must be a corner of the convex
+    hull (a concave polygon is rejected), and an order whose edges cross (a self-intersecting polygon,
+    whose hull would be a different shape) is rejected too.  A closing vertex equal to the first one
+    (``0 0;1 0;0 1;0 0``) is dropped.
+    """
     from scipy.spatial import ConvexHull, QhullError
 
     try:
@@ -231,6 +246,8 @@ def polygon(vertices, *, source: str | None = None) -> Shape:
         raise UserError("a polygon needs at least 3 (x, y) vertices", source=source, field="vertices")
     if not np.all(np.isfinite(v)):
         raise UserError("vertices must be finite numbers (no NaN or inf)", source=source, field="vertices")
+    if len(v) > 3 and np.array_equal(v[0], v[-1]):
+        v = v[:-1]  # a closed ring: the last vertex repeats the first
     try:
         hull = ConvexHull(v)
     except QhullError:
@@ -239,7 +256,15 @@ def polygon(vertices, *, source: str | None = None) -> Shape:
     if len(hull.vertices) != len(np.unique(v, axis=0)):
         raise UserError("the polygon must be convex (every vertex on its convex hull)", source=source,
                         field="vertices")
+    if len(np.unique(v, axis=0)) != len(v):
+        raise UserError("the vertices must be distinct (a vertex is repeated)", source=source, field="vertices")
+    if not _boundary_order(hull.vertices, len(v)):
+        raise UserError("the vertices must be listed in order around the boundary (counter-clockwise or "
+                        "clockwise); in the order given the edges cross (a self-intersecting polygon)",
+                        source=source, field="vertices")
     ccw = v[hull.vertices]  # qhull returns 2-D hull vertices counter-clockwise
+    first = min(range(len(ccw)), key=lambda i: (ccw[i, 0], ccw[i, 1]))
+    ccw = np.roll(ccw, -first, axis=0)  # canonical start: the lowest x (then y), whatever the input order
     poly = tuple((float(a), float(b)) for a, b in ccw)
     spec = "polygon:vertices=" + ";".join(f"{_fmt(a)} {_fmt(b)}" for a, b in poly)
     return Shape("polygon", spec, polys=(poly,))
@@ -260,7 +285,8 @@ _ALLOWED = "circle:radius=R, square:side=S, rect:width=W,height=H, egg:r1=R1,r2=
 def parse_object(spec: str | Shape, *, source: str = "--object") -> Shape:
     """Parse a compact object spec such as ``circle:radius=0.15`` or ``rect:width=0.4,height=0.3``.
 
-    ``polygon:vertices=0 0;0.2 0;0.1 0.2`` gives a convex polygon.  Errors name what is allowed.
+    ``polygon:vertices=0 0;0.2 0;0.1 0.2`` gives a convex polygon (vertices in boundary order, see
+    :func:`polygon`).  Each parameter is given once.  Errors name what is allowed.
     """
     if isinstance(spec, Shape):
         return spec
@@ -291,6 +317,9 @@ def parse_object(spec: str | Shape, *, source: str = "--object") -> Shape:
         k, v = (s.strip() for s in item.split("=", 1))
         if k not in names:
             raise UserError(f"{kind} takes {', '.join(names)}; got unknown parameter {k!r}", source=source, field=k)
+        if k in params:
+            raise UserError(f"parameter {k!r} is given twice in {text!r}; give each of {', '.join(names)} once",
+                            source=source, field=k)
         try:
             params[k] = float(v)
         except ValueError:

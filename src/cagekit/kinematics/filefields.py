@@ -7,6 +7,8 @@ what is wrong and what is allowed.
 
 from __future__ import annotations
 
+import math
+import re
 from importlib import resources
 from pathlib import Path
 from typing import Any, Callable
@@ -15,13 +17,45 @@ import yaml
 
 from cagekit.errors import UserError
 
-__all__ = ["parse_yaml", "read_hand_yaml", "check_keys", "joint_range"]
+__all__ = ["HandFileLoader", "load_yaml", "parse_yaml", "read_hand_yaml", "check_keys", "joint_range"]
+
+#: YAML 1.2 floats: PyYAML follows YAML 1.1, whose float pattern needs a decimal point and a signed
+#: exponent, so ``1e-3``, ``1E5`` or ``2.5e3`` would load as *strings*.  This pattern (the usual fix,
+#: see the PyYAML issue tracker, #173) also accepts an exponent without a point or without a sign.
+_FLOAT_RE = re.compile(r"""^(?:
+     [-+]?(?:[0-9][0-9_]*)\.[0-9_]*(?:[eE][-+]?[0-9]+)?
+    |[-+]?(?:[0-9][0-9_]*)(?:[eE][-+]?[0-9]+)
+    |\.[0-9_]+(?:[eE][-+]?[0-9]+)?
+    |[-+]?[0-9][0-9_]*(?::[0-5]?[0-9])+\.[0-9_]*
+    |[-+]?\.(?:inf|Inf|INF)
+    |\.(?:nan|NaN|NAN))$""", re.X)
+_FLOAT_TAG = "tag:yaml.org,2002:float"
+
+
+class HandFileLoader(yaml.SafeLoader):
+    """``yaml.SafeLoader`` that reads YAML 1.2-style floats (``1e-3``, ``1E5``, ``-2e+4``) as numbers.
+
+    Everything else is resolved as by ``yaml.safe_load``: strings stay strings (``pi/2``, ``R``,
+    ``1e``), integers stay integers.
+    """
+
+
+HandFileLoader.yaml_implicit_resolvers = {
+    first: [(tag, rx) for tag, rx in resolvers if tag != _FLOAT_TAG]
+    for first, resolvers in yaml.SafeLoader.yaml_implicit_resolvers.items()
+}
+HandFileLoader.add_implicit_resolver(_FLOAT_TAG, _FLOAT_RE, list("-+0123456789."))
+
+
+def load_yaml(text: str) -> Any:
+    """``yaml.load(text, HandFileLoader)``: safe loading with YAML 1.2 floats (may raise ``yaml.YAMLError``)."""
+    return yaml.load(text, Loader=HandFileLoader)  # noqa: S506 - a SafeLoader subclass
 
 
 def parse_yaml(text: str, source: str) -> Any:
-    """``yaml.safe_load(text)``; a syntax error becomes a UserError with its line and column."""
+    """:func:`load_yaml` of ``text``; a syntax error becomes a UserError with its line and column."""
     try:
-        return yaml.safe_load(text)
+        return load_yaml(text)
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
@@ -71,6 +105,9 @@ def joint_range(rng: Any, prismatic: bool, number: Callable[[Any, str, str], flo
     hi = number(rng[1], source, f"{field}.range[1]")
     if not lo < hi:
         raise UserError(f"needs lo < hi, got [{lo}, {hi}]", source=source, field=f"{field}.range")
+    if not prismatic and hi - lo > 2 * math.pi + 1e-9:
+        raise UserError(f"a revolute joint's range can span at most 2*pi (one turn, {2 * math.pi:.6g} rad), got "
+                        f"[{lo:.6g}, {hi:.6g}] (span {hi - lo:.6g} rad)", source=source, field=f"{field}.range")
     if prismatic and lo < 0:
         raise UserError(f"a prismatic extension cannot be negative, got lo = {lo}", source=source,
                         field=f"{field}.range")

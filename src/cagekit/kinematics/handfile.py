@@ -38,6 +38,11 @@ tendon, whose input is normalised to [0, 1] (see :mod:`cagekit.underactuated`)::
 
 The joints' ``torque`` and ``transmission`` do not apply to a coupled finger (its only motor is the
 tendon's) and are rejected there.
+
+A revolute joint's ``range`` spans at most 2 pi.  An optional top-level ``kind: planar`` marks a planar
+hand file; spatial hands (``spatial:NAME``, or files with ``kind: spatial``, see
+:mod:`cagekit.spatial.handfile`) are rejected here with a message naming the commands that take them.
+Numbers follow YAML 1.2 (``1e-3`` is a number; :class:`~cagekit.kinematics.filefields.HandFileLoader`).
 """
 
 from __future__ import annotations
@@ -54,7 +59,7 @@ from cagekit.kinematics.model import Finger, Hand, Joint
 
 __all__ = ["load_hand", "hand_from_dict", "builtin_hands"]
 
-_HAND_KEYS = {"name", "fingers", "finger", "palm_width", "description"}
+_HAND_KEYS = {"kind", "name", "fingers", "finger", "palm_width", "description"}
 _FINGER_KEYS = {"side", "base", "joints", "coupling"}
 _COUPLING_KEYS = {"pulley_radii", "stiffness", "tension"}
 _JOINT_KEYS = {"type", "length", "range", "torque", "transmission", "pinion_radius", "angle"}
@@ -77,7 +82,14 @@ def load_hand(ref: str | Path | Hand) -> Hand:
     if isinstance(ref, Hand):
         return ref
     ref = str(ref)
+    if ref.startswith("spatial:"):
+        raise UserError(_SPATIAL_HAND_MESSAGE, source=ref)
     return hand_from_dict(read_hand_yaml(ref, "builtin", "cagekit.kinematics", builtin_hands, "hand"), source=ref)
+
+
+_SPATIAL_HAND_MESSAGE = ("this is a spatial hand; this command needs a planar hand (a planar YAML hand file or "
+                         "builtin:NAME, e.g. builtin:t42f); spatial hands work with 'cagekit rank spatial', "
+                         "'cagekit metric' and 'cagekit plot spatial'")
 
 
 def _number(value: Any, source: str, field: str, *, positive: bool = False, allow_zero: bool = True) -> float:
@@ -179,7 +191,12 @@ def _coupling(d: Any, raw_joints: list, joints: tuple, source: str, field: str):
 
 def hand_from_dict(d: Any, source: str = "<dict>") -> Hand:
     """Validate a parsed hand file and build the :class:`Hand`."""
+    if isinstance(d, dict) and d.get("kind") == "spatial":
+        raise UserError(_SPATIAL_HAND_MESSAGE + " (the file declares 'kind: spatial')", source=source)
     d = check_keys(d, _HAND_KEYS, source, "")
+    if d.get("kind", "planar") != "planar":
+        raise UserError(f"must be 'planar' (or left out) in a planar hand file, or 'spatial' for a spatial hand; "
+                        f"got {d.get('kind')!r}", source=source, field="kind")
     name = d.get("name", Path(source).stem if source else "hand")
     if not isinstance(name, str) or not name:
         raise UserError(f"must be a non-empty string, got {name!r}", source=source, field="name")

@@ -5,7 +5,7 @@ A spatial hand file, in the style of the planar ones::
     kind: spatial                 # marks a spatial hand file
     name: t42f
     description: ...
-    palm: [0.35, 0.2]             # palm half-extents (x, y), for figures
+    palm: [0.35, 0.2]             # palm half-extents (x, y), both > 0 (for figures and the workspace)
     link_radius: 0.0              # capsule radius of every link (default 0: segments); per finger too
     fingers:
       - name: right
@@ -28,6 +28,11 @@ slider length and is required), ``range`` (default [0, pi/2] for R; [d/2, d] for
 proximal P), ``torque`` (> 0, default 1), ``transmission`` (> 0; default 1 for R, 1 / pinion_radius for
 P), ``pinion_radius`` (P only, default 0.15), ``collide`` (default true; false for a link that is part of
 the palm and never touches objects).  Built-in hands are named ``spatial:NAME``.
+
+A finger needs at least one link of non-zero length (some joint with ``a`` or ``d`` not 0); a
+revolute range spans at most 2 pi.  A file without ``kind: spatial`` that has the planar keys
+(``finger``, ``palm_width``, or fingers with ``side`` or joints with ``length``) is reported as a
+planar hand file.  Numbers follow YAML 1.2 (``1e-3`` is a number).
 """
 
 from __future__ import annotations
@@ -44,7 +49,7 @@ import yaml
 
 from cagekit.constants import DEFAULT_PINION_RADIUS
 from cagekit.errors import UserError
-from cagekit.kinematics.filefields import check_keys, joint_range, read_hand_yaml
+from cagekit.kinematics.filefields import check_keys, joint_range, load_yaml, read_hand_yaml
 from cagekit.kinematics.model import Coupling
 from cagekit.spatial.model import DHJoint, SpatialFinger, SpatialHand
 
@@ -71,7 +76,7 @@ def is_spatial_ref(ref) -> bool:
     p = Path(str(ref))
     if p.is_file() and p.suffix in (".yaml", ".yml"):
         try:
-            d = yaml.safe_load(p.read_text())
+            d = load_yaml(p.read_text())
         except (OSError, yaml.YAMLError, UnicodeDecodeError):
             return False
         return isinstance(d, dict) and d.get("kind") == "spatial"
@@ -194,8 +199,37 @@ def _coupling(d: Any, joints, source: str, field: str) -> Coupling:
     return Coupling(vals["pulley_radii"], vals["stiffness"], float(T))
 
 
+_PLANAR_HAND_KEYS = {"finger", "palm_width"}
+
+
+def _looks_planar(d: Any) -> bool:
+    """A parsed file without ``kind: spatial`` that uses the planar hand-file keys."""
+    if not isinstance(d, dict) or "kind" in d:
+        return False
+    if _PLANAR_HAND_KEYS & set(d):
+        return True
+    fl = d.get("fingers")
+    if not isinstance(fl, list):
+        return False
+    for f in fl:
+        if not isinstance(f, dict):
+            continue
+        if "side" in f:
+            return True
+        js = f.get("joints")
+        if isinstance(js, list) and any(isinstance(j, dict) and "length" in j for j in js):
+            return True
+    return False
+
+
 def spatial_hand_from_dict(d: Any, source: str = "<dict>") -> SpatialHand:
     """Validate a parsed spatial hand file and build the :class:`SpatialHand`."""
+    if _looks_planar(d):
+        raise UserError("this is a planar hand file (no 'kind: spatial'; it has planar keys such as finger, "
+                        "palm_width, side or joint length); spatial hands need 'kind: spatial' and DH joints "
+                        "(a, alpha, d, theta) with base frames, as in src/cagekit/spatial/hands/*.yaml (e.g. "
+                        "spatial:t42f); planar hands work with 'cagekit energy', 'field', 'metric' and "
+                        "'plot field'", source=source)
     d = check_keys(d, _HAND_KEYS, source, "")
     if d.get("kind", "spatial") != "spatial":
         raise UserError(f"must be 'spatial' for a spatial hand file, got {d.get('kind')!r}", source=source,
@@ -206,7 +240,9 @@ def spatial_hand_from_dict(d: Any, source: str = "<dict>") -> SpatialHand:
     radius = _number(d.get("link_radius", 0.0), source, "link_radius")
     if radius < 0:
         raise UserError(f"must be >= 0, got {radius}", source=source, field="link_radius")
-    palm = tuple(_vec(d.get("palm", [0.5, 0.5]), 2, source, "palm"))
+    palm = tuple(float(v) for v in _vec(d.get("palm", [0.5, 0.5]), 2, source, "palm"))
+    if not all(v > 0 for v in palm):
+        raise UserError(f"palm half-extents [x, y] must both be > 0, got {list(palm)}", source=source, field="palm")
     fl = d.get("fingers")
     if not isinstance(fl, list) or not fl:
         raise UserError("must be a non-empty list of fingers", source=source, field="fingers")
@@ -219,6 +255,10 @@ def spatial_hand_from_dict(d: Any, source: str = "<dict>") -> SpatialHand:
             raise UserError("must be a non-empty list of joints", source=source, field=f"{field}.joints")
         joints = tuple(_joint(jd, k, source, f"{field}.joints[{k}]") for k, jd in enumerate(js))
         base = _base(fd.get("base", {}), source, f"{field}.base")
+        if all(j.a == 0 and j.d == 0 for j in joints):
+            raise UserError("every link of the finger has zero length (a = 0 and d = 0 on every joint): give at "
+                            "least one joint a link length a != 0 or offset d != 0", source=source,
+                            field=f"{field}.joints")
         mirror = fd.get("mirror", False)
         if not isinstance(mirror, bool):
             raise UserError(f"must be true or false, got {mirror!r}", source=source, field=f"{field}.mirror")

@@ -115,7 +115,7 @@ _ALLOWED = "cube:side=S, box:x=X,y=Y,z=Z, sphere:radius=R"
 
 
 def parse_solid(spec, *, source: str = "--object") -> Solid:
-    """Parse ``cube:side=0.3``, ``box:x=0.3,y=0.2,z=0.1`` or ``sphere:radius=0.15``."""
+    """Parse ``cube:side=0.3``, ``box:x=0.3,y=0.2,z=0.1`` or ``sphere:radius=0.15`` (each parameter once)."""
     if isinstance(spec, Solid):
         return spec
     text = str(spec).strip()
@@ -130,6 +130,9 @@ def parse_solid(spec, *, source: str = "--object") -> Solid:
         k, v = (s.strip() for s in item.split("=", 1))
         if k not in names:
             raise UserError(f"{m.group(1)} takes {', '.join(names)}; got unknown parameter {k!r}", source=source)
+        if k in params:
+            raise UserError(f"parameter {k!r} is given twice in {text!r}; give each of {', '.join(names)} once",
+                            source=source, field=k)
         try:
             params[k] = float(v)
         except ValueError:

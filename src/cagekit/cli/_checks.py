@@ -1,0 +1,114 @@
+"""Checks the commands run before their work: output paths, input archives, memory estimates.
+
+Each raises :class:`cagekit.errors.UserError` naming the option or file, so that a bad value fails at
+once (exit 2) instead of after a long computation or with a library's traceback.
+"""
+
+from __future__ import annotations
+
+import os
+import zipfile
+from pathlib import Path
+
+from cagekit.cli._args import check_output_path
+from cagekit.errors import UserError
+
+__all__ = ["available_memory_bytes", "estimate_field_bytes", "check_field_memory", "memory_error", "check_out",
+           "check_npz"]
+
+
+def available_memory_bytes() -> int | None:
+    """Memory the machine can give this process now (bytes), or None when unknown.
+
+    ``MemAvailable`` of ``/proc/meminfo`` (free memory plus reclaimable caches) where it exists, else
+    ``os.sysconf('SC_PAGE_SIZE') * os.sysconf('SC_AVPHYS_PAGES')`` (free pages only).
+    """
+    try:
+        with open("/proc/meminfo") as fh:
+            for line in fh:
+                if line.startswith("MemAvailable:"):
+                    return int(line.split()[1]) * 1024
+    except (OSError, ValueError, IndexError):
+        pass
+    try:
+        return int(os.sysconf("SC_PAGE_SIZE")) * int(os.sysconf("SC_AVPHYS_PAGES"))
+    except (ValueError, OSError, AttributeError):
+        return None
+
+
+def _gib(n: float) -> str:
+    return f"{n / 2 ** 30:.3g} GiB" if n >= 2 ** 27 else f"{n / 2 ** 20:.3g} MiB"
+
+
+def estimate_field_bytes(hand, shape, nx: int, ny: int, nbeta: int, per_joint: int, *, metric: bool = False,
+                         copies: int = 1, extra_inputs: int = 0) -> int:
+    """Bytes of the main arrays of an energy field (and, ``metric=True``, of its caging scores).
+
+    Computed from the sizes alone, before anything is allocated: P = nx * ny * (nbeta, or 1 for a
+    non-rotational object) poses; for each finger S = per_joint ** (its actuators) + ``extra_inputs``
+    set points, each with an energy (S, P) and a displaced configuration (S, P, joints), float64;
+    ``metric`` adds the finger's gradient vectors (S, P, 3) and link points (S, P, joints + 1, 2);
+    ``copies`` counts whole extra copies (the row-by-row field of ``cagekit field`` is concatenated
+    at the end).  The set-point grid itself is built as a list of tuples (about 64 + 32 * n bytes
+    a row).  It is a lower bound of the peak (the engine's per-pose work arrays come on top).
+    """
+    nb = nbeta if (shape.rotational and nbeta > 1) else 1
+    P = int(nx) * int(ny) * int(nb)
+    total = P * 3 * 8 * 2  # the pose grid (nx, ny, nb, 3) and its flat copy
+    for f in hand.fingers:
+        S = int(per_joint) ** int(f.n_actuators) + int(extra_inputs)
+        n = int(f.n_joints)
+        cols = 1 + n + ((3 + 2 * (n + 1)) if metric else 0)
+        total += S * P * cols * 8 * max(1, int(copies)) + S * (64 + 32 * int(f.n_actuators))
+    return total
+
+
+def check_field_memory(hand, shape, nx: int, ny: int, nbeta: int, per_joint: int, *, metric: bool = False,
+                       copies: int = 1, extra_inputs: int = 0,
+                       options: str = "--nx, --ny, --nbeta and --per-joint") -> int:
+    """UserError naming ``options`` and the estimate when :func:`estimate_field_bytes` exceeds the
+    machine's available memory (:func:`available_memory_bytes`); returns the estimate in bytes."""
+    need = estimate_field_bytes(hand, shape, nx, ny, nbeta, per_joint, metric=metric, copies=copies,
+                                extra_inputs=extra_inputs)
+    avail = available_memory_bytes()
+    if avail is not None and need > avail:
+        nb = nbeta if (shape.rotational and nbeta > 1) else 1
+        inputs = " x ".join(str(int(per_joint) ** f.n_actuators + extra_inputs) for f in hand.fingers)
+        raise UserError(f"this grid needs about {_gib(need)} of memory ({nx} x {ny} x {nb} poses, {inputs} set "
+                        f"points per finger), more than the {_gib(avail)} available: choose smaller values",
+                        source=options)
+    return need
+
+
+def memory_error(exc: BaseException, options: str = "--nx, --ny, --nbeta and --per-joint"):
+    """The UserError for a MemoryError raised during a computation (the fallback of :func:`check_field_memory`)."""
+    return UserError(f"out of memory during the computation ({exc or 'MemoryError'}): choose smaller values",
+                     source=options)
+
+
+def check_out(path, option: str = "--out", what: str = "file") -> None:
+    """:func:`cagekit.cli._args.check_output_path` with the message ``cannot write the WHAT: ...``
+    (the same words as a write that fails later), checked before any work."""
+    try:
+        check_output_path(path, option)
+    except UserError as exc:
+        raise UserError(f"cannot write the {what}: {exc.detail}", source=exc.source, field=exc.field) from None
+
+
+def check_npz(path, what: str = "field", writer: str = "cagekit field", *, key: str = "meta_json") -> None:
+    """UserError unless ``path`` is an existing .npz archive holding ``key`` (as written by ``writer``).
+
+    Catches a text or other file given where a cagekit .npz is expected, before numpy's own advice
+    (``allow_pickle=...``) would be shown.
+    """
+    p = Path(path)
+    if not p.is_file():
+        raise UserError(f"{what} file not found (write one with '{writer}')", source=str(path))
+    hint = f"not a cagekit {what} file (an .npz written by '{writer}')"
+    try:
+        with zipfile.ZipFile(p) as z:
+            names = set(z.namelist())
+    except (zipfile.BadZipFile, OSError):
+        raise UserError(hint, source=str(path)) from None
+    if f"{key}.npy" not in names:
+        raise UserError(f"{hint}; this .npz has no '{key}' entry", source=str(path))
