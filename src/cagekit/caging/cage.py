@@ -125,7 +125,13 @@ def point_in_polygon(polygon, points) -> np.ndarray:
 
 
 def cage_strength(l_open, diameter) -> np.ndarray:
-    """s = clip(1 - L_open / diameter, 0, 1): 1 with no gap, 0 when the gap is the object's size."""
+    """s = clip(1 - L_open / diameter, 0, 1): 1 with no gap, 0 when the gap is the object's size.
+
+    Examples
+    --------
+    >>> cage_strength([0.0, 0.15, 0.45], 0.3)
+    array([1. , 0.5, 0. ])
+    """
     return np.clip(1.0 - np.asarray(l_open, dtype=float) / np.asarray(diameter, dtype=float), 0.0, 1.0)
 
 

@@ -102,7 +102,16 @@ class PlanarDesign:
 
 def planar_designs(topologies=TOPOLOGIES, p_values=P_VALUES, d_values=D_VALUES,
                    phi_values=PHI_VALUES) -> list[PlanarDesign]:
-    """All designs of the given topologies in a stable order (topology order, then p, d, phi)."""
+    """All designs of the given topologies in a stable order (topology order, then p, d, phi).
+
+    Examples
+    --------
+    >>> designs = planar_designs()
+    >>> len(designs), designs[0].id
+    (6330, 'R-p0.000-d0.062')
+    >>> [d.id for d in planar_designs(["RP"], p_values=[0.25], d_values=[0.4], phi_values=[0.0, 1.5707963267948966])]
+    ['RP-p0.250-d0.400-phi0.000', 'RP-p0.250-d0.400-phi1.571']
+    """
     out = []
     for t in topologies:
         n_p = t.count("P")

@@ -168,6 +168,18 @@ def finger_energy(finger: Finger, shape, poses, setpoints, *, sizes=None, iters:
         U* per pair; NaN where the open finger overlaps the object (an invalid pose).
     displaced : (S, P, n_joints) float
         The minimum-energy configuration alpha (NaN at invalid poses).
+
+    Examples
+    --------
+    Both fingers of the T42-like hand at the pose of :func:`cagekit.energy.reference.solve_hand`'s
+    example (the reference solver gives 0.4588):
+
+    >>> import numpy as np
+    >>> from cagekit import circle, load_hand
+    >>> hand = load_hand("builtin:t42f")
+    >>> U = [finger_energy(f, circle(0.15), [(0.0, 0.45, 0.0)], [(2.0, 1.5)])[0][0, 0] for f in hand.fingers]
+    >>> round(float(np.sum(U)), 4)
+    0.4588
     """
     if finger.coupling is not None:  # tendon-driven (under-actuated) finger: its own engine
         from cagekit.underactuated.energy import finger_energy as coupled_finger_energy

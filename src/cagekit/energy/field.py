@@ -327,6 +327,15 @@ def compute_field(hand: Hand, shape: Shape, grid: PoseGrid | None = None, *, inp
     palm_poses : bool
         Also compute the poses where the object overlaps the palm (never :attr:`EnergyField.defined`,
         so no metric uses them); False leaves them NaN, which saves their cost in sweeps.
+
+    Examples
+    --------
+    >>> from cagekit import circle, load_hand
+    >>> hand, disc = load_hand("builtin:t42f"), circle(0.15)
+    >>> field = compute_field(hand, disc, PoseGrid.default(hand, disc, 5, 4, 1),
+    ...                       finger_setpoints=setpoint_grid(hand, 3))
+    >>> field.n_inputs, field.energy().shape, field.gradient().shape  # 3 x 3 set points per finger, squared
+    (81, (81, 5, 4, 1), (81, 5, 4, 1, 3))
     """
     from cagekit import __version__
 

@@ -243,7 +243,18 @@ def solve_box_program(finger, shape, pose, setpoint, *, starts: int, problem, co
 
 
 def solve_hand(hand: Hand, shape: Shape, pose, setpoints) -> HandSolution:
-    """Sum of the finger solutions; invalid when the object overlaps the palm or an open finger."""
+    """Sum of the finger solutions; invalid when the object overlaps the palm or an open finger.
+
+    Examples
+    --------
+    A circle held between the two fingers of the T42-like hand, pushed open from set points
+    (2.0, 1.5) on each finger (rad):
+
+    >>> from cagekit import circle, load_hand
+    >>> sol = solve_hand(load_hand("builtin:t42f"), circle(0.15), (0.0, 0.45, 0.0), [2.0, 1.5, 2.0, 1.5])
+    >>> sol.valid, round(sol.energy, 4)
+    (True, 0.4588)
+    """
     parts = tuple(solve_finger(f, shape, pose, sp) for f, sp in zip(hand.fingers, hand.split(setpoints)))
     valid = all(p.valid for p in parts) and not pose_overlaps_palm(shape, pose)
     energy = float(sum(p.energy for p in parts)) if valid else math.nan

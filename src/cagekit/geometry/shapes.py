@@ -158,7 +158,7 @@ def transform_points(pts: np.ndarray, pose) -> np.ndarray:
 
 def _positive(name: str, value: float, source: str | None) -> float:
     if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
-        raise UserError(f"{name} must be a positive finite number, got {value!r}", source=source, field=name)
+        raise UserError(f"must be a positive finite number, got {value!r}", source=source, field=name)
     return float(value)
 
 
@@ -287,6 +287,16 @@ def parse_object(spec: str | Shape, *, source: str = "--object") -> Shape:
 
     ``polygon:vertices=0 0;0.2 0;0.1 0.2`` gives a convex polygon (vertices in boundary order, see
     :func:`polygon`).  Each parameter is given once.  Errors name what is allowed.
+
+    Examples
+    --------
+    >>> disc = parse_object("circle:radius=0.15")
+    >>> disc.spec, round(disc.diameter, 6)
+    ('circle:radius=0.15', 0.3)
+    >>> parse_object("circle:radius=-1")
+    Traceback (most recent call last):
+    ...
+    cagekit.errors.UserError: --object: radius: must be a positive finite number, got -1.0
     """
     if isinstance(spec, Shape):
         return spec

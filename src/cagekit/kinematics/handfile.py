@@ -78,6 +78,14 @@ def load_hand(ref: str | Path | Hand) -> Hand:
     ------
     UserError
         Naming the file, the field and what is allowed.
+
+    Examples
+    --------
+    >>> hand = load_hand("builtin:t42f")
+    >>> hand.name, len(hand.fingers), hand.n_actuators
+    ('t42f', 2, 4)
+    >>> round(hand.u_max, 4)  # sum of tau_i K_i (hi_i - lo_i): the most energy the motors can store
+    9.4248
     """
     if isinstance(ref, Hand):
         return ref

@@ -73,6 +73,16 @@ def inscribed_ball_radius(points) -> float:
     float
         ``min_i -offset_i`` over the hull facets (unit normals), or 0 when the origin is not strictly
         inside or the set is degenerate.  Never raises a qhull error.
+
+    Examples
+    --------
+    The unit diamond's inscribed circle touches its edges at distance 1 / sqrt(2); shifted so that
+    the origin is outside, the radius is 0:
+
+    >>> import numpy as np
+    >>> diamond = np.array([[1.0, 0.0], [0.0, 1.0], [-1.0, 0.0], [0.0, -1.0]])
+    >>> round(inscribed_ball_radius(diamond), 6), inscribed_ball_radius(diamond + [2.0, 0.0])
+    (0.707107, 0.0)
     """
     from scipy.spatial import ConvexHull, QhullError
 
@@ -210,6 +220,15 @@ def minkowski_ball_radius(sets, method: str = "auto") -> float:
     :func:`inscribed_ball_radius` (same answer as all n_1 * ... * n_m sums, since
     conv(A + B) = conv(A) + conv(B) and a vertex of the sum is a sum of vertices).  ``auto`` /
     ``compiled`` (d = 2, 3): the support-function refinement on the summands directly.
+
+    Examples
+    --------
+    Two unit diamonds sum to a diamond of twice the size:
+
+    >>> import numpy as np
+    >>> diamond = np.array([[1.0, 0.0], [0.0, 1.0], [-1.0, 0.0], [0.0, -1.0]])
+    >>> round(minkowski_ball_radius([diamond, diamond]), 6)
+    1.414214
     """
     return _minkowski_one([np.asarray(s, dtype=float) for s in sets], method)
 

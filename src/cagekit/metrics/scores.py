@@ -345,6 +345,15 @@ def hand_scores(hand, objects, *, grids=None, nx: int = 24, ny: int = 12, nbeta:
         See the module docstring.
     keep_fields : list, optional
         If given, the computed fields are appended to it (for figures).
+
+    Examples
+    --------
+    The T42-like hand and one circle on a coarse grid (3 set points per joint):
+
+    >>> from cagekit import load_hand
+    >>> r = hand_scores(load_hand("builtin:t42f"), ["circle:radius=0.15"], nx=6, ny=4, nbeta=1, per_joint=3)
+    >>> r.objects[0].Q, round(r.H, 5), round(r.M_avg, 4)
+    (18, 0.00285, 0.348)
     """
     from cagekit.energy.field import PoseGrid, compute_field, setpoint_grid
     from cagekit.geometry.shapes import parse_object

@@ -84,7 +84,14 @@ def is_spatial_ref(ref) -> bool:
 
 
 def load_spatial_hand(ref) -> SpatialHand:
-    """Load a spatial hand from ``spatial:NAME`` or a YAML file (``kind: spatial``)."""
+    """Load a spatial hand from ``spatial:NAME`` or a YAML file (``kind: spatial``).
+
+    Examples
+    --------
+    >>> allegro = load_spatial_hand("spatial:allegro")
+    >>> len(allegro.fingers), allegro.n_actuators
+    (4, 16)
+    """
     if isinstance(ref, SpatialHand):
         return ref
     ref = str(ref)
