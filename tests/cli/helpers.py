@@ -71,3 +71,20 @@ def assert_png(path) -> tuple[int, int]:
     img = mpimg.imread(path)
     assert img.ndim == 3 and img.shape[0] > 100 and img.shape[1] > 100 and img.shape[2] in (3, 4)
     return img.shape[0], img.shape[1]
+
+
+#: A one-design planar sweep configuration (RR, one p, d, phi; one circle; a 4 x 2 grid; 2 set points
+#: per joint; no refinement stage): seconds to run, for the error and contract tests.
+TINY_PLANAR_YAML = """\
+topologies: [RR]
+p_values: [0.25]
+d_values: [0.2]
+phi_values: [0.0]
+objects: ["circle:radius=0.1"]
+nx: 4
+ny: 2
+nbeta: 1
+per_joint: 2
+refine_top: 0
+"""
+

@@ -4,20 +4,9 @@ from __future__ import annotations
 
 import pytest
 
-from tests.cli.helpers import CIRCLE, RAISED_YAML, T42F, run_cli
+from tests.cli.helpers import CIRCLE, RAISED_YAML, T42F, TINY_PLANAR_YAML, run_cli
 
-PLANAR_YAML = """\
-topologies: [RR]
-p_values: [0.25]
-d_values: [0.2]
-phi_values: [0.0]
-objects: ["circle:radius=0.1"]
-nx: 4
-ny: 2
-nbeta: 1
-per_joint: 2
-refine_top: 0
-"""
+PLANAR_YAML = TINY_PLANAR_YAML
 PASSIVE_YAML = """\
 r_d: [0.1]
 k_d: [0.05]

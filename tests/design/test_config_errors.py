@@ -11,20 +11,9 @@ from cagekit.design.planar import PlanarConfig, load_planar_config
 from cagekit.design.store import SweepStore
 from cagekit.errors import UserError
 
-from tests.cli.helpers import run_cli
+from tests.cli.helpers import TINY_PLANAR_YAML, run_cli
 
-BASE = """\
-topologies: [RR]
-p_values: [0.25]
-d_values: [0.2]
-phi_values: [0.0]
-objects: ["circle:radius=0.1"]
-nx: 4
-ny: 2
-nbeta: 1
-per_joint: 2
-refine_top: 0
-"""
+BASE = TINY_PLANAR_YAML
 
 
 def _config(tmp_path, **fields) -> str:
