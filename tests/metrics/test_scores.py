@@ -207,3 +207,41 @@ def test_mirror_shortcut_equals_the_full_computation(fields, name):
     assert_allclose(fast.radius, full.radius, atol=1e-12, equal_nan=True)
     assert_allclose(fast.cage_radius, full.cage_radius, atol=1e-12, equal_nan=True)
     assert fast.H_O == pytest.approx(full.H_O, rel=1e-12)
+
+
+def test_merged_finger_states_give_the_radii_of_every_pair():
+    """A distal slider blocked at one contact gives many set points one state: the merged kernel
+    (the default for product hands) evaluates far fewer pairs and gives the radii of every pair."""
+    from cagekit.design.topologies import PlanarDesign
+    from cagekit.metrics import kernels
+    from cagekit.metrics.scores import _cage_radius, _finger_points, _finger_vectors, valid_pose_indices
+
+    hand = PlanarDesign.from_params({"topology": "RRP", "p": 0.25, "d": 0.315625, "phi": [math.pi / 2]}).hand()
+    shape = square(0.275)
+    field = compute_field(hand, shape, small_grid(hand, shape, 8, 5, 3), finger_setpoints=setpoint_grid(hand, 4),
+                          displaced=True)
+    idx = valid_pose_indices(field)
+    vecs, pts = _finger_vectors(field, idx, 3), _finger_points(field, idx)
+    poses = field.grid.flat[idx]
+    merged = _cage_radius(field, vecs, pts, poses, True, merge=True)
+    every = _cage_radius(field, vecs, pts, poses, True, merge=False)
+    assert (every > 0).sum() > 10
+    assert_allclose(merged, every, rtol=1e-12, atol=0)
+    # the classes are real: fewer distinct states than set points at most poses
+    S = vecs[0].shape[0]
+    reps, zeros = np.empty(S, dtype=np.int64), np.empty(S, dtype=np.int64)
+    merged_poses = 0
+    for q in range(len(idx)):
+        nr, nz = kernels.finger_states(vecs[0], pts[0], q, reps, zeros)
+        for r in reps[:nr]:  # each class representative is the smallest of its class, and the classes are exact
+            same = np.flatnonzero(np.all(vecs[0][:, q] == vecs[0][r, q], axis=1)
+                                  & np.all(pts[0][:, q] == pts[0][r, q], axis=(1, 2)))
+            assert same[0] == r
+        merged_poses += nr + nz < S
+    assert merged_poses > len(idx) // 2
+    # and the independent pipeline agrees at the poses with a positive radius
+    sc = field_scores(field)
+    for flat in idx[every > 0][:8]:
+        p = np.unravel_index(flat, field.grid.shape)
+        _, scaled = independent_sets(field, p)
+        assert_allclose(sc.cage_radius[p], inscribed_ball_radius(scaled), atol=1e-9)

@@ -750,3 +750,175 @@ def cage_strength_kernel(PA, PB, index, poses, diameter, contain, tol, out):
         need = np.ones(index.shape[0], dtype=np.bool_)
         pose_strengths(PA, PB, q, index, diameter, contain, poses[q, 0], poses[q, 1], tol, need, s)
         out[:, q] = s
+
+
+# --- caging-manipulability of product hands: merged finger states ---------------------------------------
+@nb.njit(cache=True)
+def _same_state(G, P, q, a, b):
+    for c in range(G.shape[2]):
+        if G[a, q, c] != G[b, q, c]:
+            return False
+    for j in range(P.shape[2]):
+        for c in range(2):
+            if P[a, q, j, c] != P[b, q, j, c]:
+                return False
+    return True
+
+
+@nb.njit(cache=True)
+def finger_states(G, P, q, reps, zeros):
+    """Split a finger's set points at pose q into zero-force ones and classes of equal non-zero states.
+
+    G (S, Q, d) forces, P (S, Q, n + 1, 2) displaced joint points.  Two set points are in one class when
+    their force and displaced points are equal (``==``, component by component; a distal joint blocked
+    at the same contact for every set point past it gives such classes): they are interchangeable in
+    every pair.  Fills ``reps[:nr]`` (the smallest set point of each class, ascending) and
+    ``zeros[:nz]`` (the set points of zero force, ascending); returns (nr, nz).
+    """
+    S = G.shape[0]
+    d = G.shape[2]
+    key = np.empty(S)
+    live = np.empty(S, dtype=np.int64)
+    nl = 0
+    nz = 0
+    for k in range(S):
+        zero = True
+        for c in range(d):
+            if G[k, q, c] != 0.0:
+                zero = False
+        if zero:
+            zeros[nz] = k
+            nz += 1
+            continue
+        # A sort key that equal states share (a sum of their components with fixed weights); states
+        # with equal keys are then compared exactly, so collisions cost time, never correctness.
+        h = 0.0
+        w = 1.0
+        for c in range(d):
+            h += w * G[k, q, c]
+            w *= 1.6180339887
+        for j in range(P.shape[2]):
+            for c in range(2):
+                h += w * P[k, q, j, c]
+                w *= 1.3247179572
+        key[nl] = h
+        live[nl] = k
+        nl += 1
+    order = np.argsort(key[:nl], kind="mergesort")
+    nr = 0
+    i = 0
+    while i < nl:
+        j = i
+        while j < nl and key[order[j]] == key[order[i]]:
+            j += 1
+        first = nr
+        for t in range(i, j):
+            k = live[order[t]]
+            new = True
+            for r in range(first, nr):
+                if _same_state(G, P, q, reps[r], k):
+                    new = False
+                    if k < reps[r]:
+                        reps[r] = k
+                    break
+            if new:
+                reps[nr] = k
+                nr += 1
+        i = j
+    reps[:nr] = np.sort(reps[:nr])
+    return nr, nz
+
+
+@nb.njit(cache=True, parallel=True)
+def cage_points_product_kernel(GA, GB, PA, PB, poses, q0, diameter, contain, tol, out, counts):
+    """:func:`cage_points_kernel` for a hand whose inputs are every pair of the fingers' set points,
+    with the pairs reduced exactly before their cage strengths are computed.
+
+    At pose q the set is { s_ab (GA[a, q] + GB[b, q]) } over all pairs (a, b).  Per finger the set
+    points fall into zero-force ones and classes of equal states (:func:`finger_states`); a pair's
+    point depends only on the two classes, so one pair per class pair is evaluated.  A zero-force set
+    point a gives s_ab GB[b, q], a point on the segment from the origin to GB[b, q]: of those only the
+    largest s_ab over the zero-force a matters (the others lie inside the hull whenever the origin is
+    strictly inside, and the radius is 0 otherwise), so one point per class of the other finger is kept.
+    The origin is kept once when any pair gives it (zero strength or zero force), as in
+    :func:`cage_points_kernel`; the hull, hence the radius, is the same as with every pair.
+    out (chunk, 1, SA * SB + 1, d), counts (chunk, 1).
+    """
+    SA = GA.shape[0]
+    SB = GB.shape[0]
+    d = GA.shape[2]
+    for k in nb.prange(out.shape[0]):
+        q = q0 + k
+        repA = np.empty(SA, dtype=np.int64)
+        zerA = np.empty(SA, dtype=np.int64)
+        repB = np.empty(SB, dtype=np.int64)
+        zerB = np.empty(SB, dtype=np.int64)
+        nrA, nzA = finger_states(GA, PA, q, repA, zerA)
+        nrB, nzB = finger_states(GB, PB, q, repB, zerB)
+        n1 = nrA * nrB
+        n2 = nzA * nrB
+        n3 = nrA * nzB
+        index = np.empty((n1 + n2 + n3, 2), dtype=np.int64)
+        t = 0
+        for i in range(nrA):
+            for j in range(nrB):
+                index[t, 0] = repA[i]
+                index[t, 1] = repB[j]
+                t += 1
+        for j in range(nrB):  # grouped by B's class: the max over A's zero-force set points
+            for i in range(nzA):
+                index[t, 0] = zerA[i]
+                index[t, 1] = repB[j]
+                t += 1
+        for i in range(nrA):
+            for j in range(nzB):
+                index[t, 0] = repA[i]
+                index[t, 1] = zerB[j]
+                t += 1
+        s = np.empty(t)
+        need = np.ones(t, dtype=np.bool_)
+        pose_strengths(PA, PB, q, index, diameter, contain, poses[q, 0], poses[q, 1], tol, need, s)
+        m = 0
+        zero = nzA > 0 and nzB > 0
+        for i in range(n1):
+            a = index[i, 0]
+            b = index[i, 1]
+            nonzero = False
+            for c in range(d):
+                if GA[a, q, c] + GB[b, q, c] != 0.0:
+                    nonzero = True
+            if s[i] > 0.0 and nonzero:
+                for c in range(d):
+                    out[k, 0, m, c] = s[i] * (GA[a, q, c] + GB[b, q, c])
+                m += 1
+            else:
+                zero = True
+        for j in range(nrB):
+            best = 0.0
+            for i in range(nzA):
+                v = s[n1 + j * nzA + i]
+                if v > best:
+                    best = v
+                if v <= 0.0:
+                    zero = True
+            if best > 0.0:
+                for c in range(d):
+                    out[k, 0, m, c] = best * GB[repB[j], q, c]
+                m += 1
+        for i in range(nrA):
+            best = 0.0
+            for j in range(nzB):
+                v = s[n1 + n2 + i * nzB + j]
+                if v > best:
+                    best = v
+                if v <= 0.0:
+                    zero = True
+            if best > 0.0:
+                for c in range(d):
+                    out[k, 0, m, c] = best * GA[repA[i], q, c]
+                m += 1
+        if zero:
+            for c in range(d):
+                out[k, 0, m, c] = 0.0
+            m += 1
+        counts[k, 0] = m

@@ -8,10 +8,14 @@ w_q,theta = -grad_q U*(theta, q) (:attr:`EnergyField.finger_gradients`, summed o
   computed from the per-finger sets (S_1 + S_2 vectors, not S_1 * S_2).
 * **Caging-manipulability radius** r_cage(q): the same with each vector scaled by the cage strength
   s of the displaced hand configuration of its input at q (:mod:`cagekit.caging`).  s depends on the
-  *pair* of finger configurations, so every hand input is visited: the compiled kernel computes the
-  scaled sets for a chunk of poses at a time (poses in parallel; at most ``CHUNK_BYTES`` = 32 MiB,
+  *pair* of finger configurations, so the pairs are visited, but not all of them: where the hand inputs
+  are every pair of finger set points, the set points that give a finger the same state at q (equal force
+  and displaced configuration) are merged, and of a zero-force set point's pairs only the strongest is
+  kept (exact: the same hull; 1.2x / 1.6x / 2.5x faster at 4 / 7 / 13 set points per joint,
+  ``benchmarks/bench_cage_merge.py``).  The compiled kernel computes the scaled sets for a chunk of
+  poses at a time (poses in parallel; at most ``CHUNK_BYTES`` = 32 MiB,
   (n_inputs + 1) * d * 8 bytes per pose: 0.24 MB for 10^4 inputs in 3-D), never an n_inputs x n_poses
-  array.  Its cost is one cage-strength evaluation per input and pose (tens of ns each: per-finger
+  array.  Its cost is one cage-strength evaluation per evaluated pair and pose (tens of ns each: per-finger
   tables, bounding-box rejections); the origin stands for all inputs of zero strength, so the
   radius step sees only the points of non-zero strength.
 * H_O = sum_q r_cage(q) / (U_max * Q) over the Q valid poses of object O; H = mean of H_O over the
@@ -179,9 +183,17 @@ def _check_two_fingers(hand):
                         f"fingers); {hand.name!r} has {len(hand.fingers)}")
 
 
-def _cage_radius(field, vecs, pts, poses, containment: bool) -> np.ndarray:
-    """r_cage at the selected poses: compiled cage-scaled sets, a chunk of poses at a time, then radii."""
+def _cage_radius(field, vecs, pts, poses, containment: bool, merge: bool | None = None) -> np.ndarray:
+    """r_cage at the selected poses: compiled cage-scaled sets, a chunk of poses at a time, then radii.
+
+    ``merge`` (default: for hands whose inputs are every pair of finger set points): evaluate one pair per
+    pair of finger-state classes (:func:`cagekit.metrics.kernels.cage_points_product_kernel`), the same
+    hull as every pair.
+    """
     from cagekit.metrics import kernels
+
+    if merge is None:
+        merge = _is_product(field)
 
     Q = poses.shape[0]
     out = np.empty(Q)
@@ -196,8 +208,13 @@ def _cage_radius(field, vecs, pts, poses, containment: bool) -> np.ndarray:
     status = np.empty(chunk, dtype=np.int64)
     for q0 in range(0, Q, chunk):
         m = min(chunk, Q - q0)
-        kernels.cage_points_kernel(vecs[0], vecs[1], pts[0], pts[1], index, poses, q0,
-                                   float(field.shape.diameter), bool(containment), TOL_CONTACT, buf[:m], counts[:m])
+        if merge:
+            kernels.cage_points_product_kernel(vecs[0], vecs[1], pts[0], pts[1], poses, q0, float(field.shape.diameter),
+                                               bool(containment), TOL_CONTACT, buf[:m], counts[:m])
+        else:
+            kernels.cage_points_kernel(vecs[0], vecs[1], pts[0], pts[1], index, poses, q0,
+                                       float(field.shape.diameter), bool(containment), TOL_CONTACT, buf[:m],
+                                       counts[:m])
         kernels.batch_radius(buf[:m], counts[:m], TOL_BALL, MAXIT, out[q0:q0 + m], status[:m])
         for k in np.flatnonzero(status[:m] != 0):  # rare: the refinement gave up; qhull on the same set
             out[q0 + k] = inscribed_ball_radius(buf[k, 0, :counts[k, 0]])
