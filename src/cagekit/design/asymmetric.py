@@ -21,26 +21,38 @@ __all__ = ["AsymmetricDesign", "asymmetric_designs", "score_asymmetric_batch"]
 
 @dataclass(frozen=True)
 class AsymmetricDesign:
+    """A planar hand whose right finger is ``right``'s and whose left finger is the mirror of ``left``'s."""
+
     right: PlanarDesign
     left: PlanarDesign
 
     @property
     def id(self) -> str:
+        """Stable id ``RIGHT_ID|LEFT_ID``."""
         return f"{self.right.id}|{self.left.id}"
 
     def params(self) -> dict:
+        """Plain data (JSON) of the design; :meth:`from_params` inverts it."""
         return {"pair": f"{self.right.topology}|{self.left.topology}", "right": self.right.params(),
                 "left": self.left.params(), "p": self.right.p, "d": self.right.d}
 
     @staticmethod
     def from_params(d: dict) -> "AsymmetricDesign":
+        """The design of :meth:`params` ``d``."""
         return AsymmetricDesign(PlanarDesign.from_params(d["right"]), PlanarDesign.from_params(d["left"]))
 
     def hand(self) -> Hand:
+        """The two-finger hand (palm width 2 p of the right design)."""
         return Hand(self.id, (self.right.finger(), self.left.finger().mirrored()), palm_width=2 * self.right.p)
 
 
 def asymmetric_designs(config) -> list[AsymmetricDesign]:
+    """Every pair of two different topologies of ``config`` (a :class:`~cagekit.design.planar.PlanarConfig`)
+    at each (p, d) of its ``p_values`` x ``d_values``, prismatic directions pi/4 (module docstring).
+
+    Single-joint topologies take the first ``d`` value (d is unused for them).  Stable order: topology
+    pairs in ``config.topologies`` order, then p, then d.
+    """
     mid = math.pi / 4
     out = []
     for a, b in itertools.combinations(config.topologies, 2):
@@ -52,6 +64,12 @@ def asymmetric_designs(config) -> list[AsymmetricDesign]:
 
 
 def score_asymmetric_batch(batch, config: dict) -> list[DesignResult]:
+    """Top-level (picklable) batch scorer for :func:`cagekit.design.sweep.run_sweep`.
+
+    ``batch`` is a list of ``(id, params)`` of :meth:`AsymmetricDesign.params`; each design is scored as
+    the planar study scores a hand (:func:`cagekit.design.planar.score_hand`: H and M_avg over
+    ``config["objects"]``).
+    """
     from cagekit.design.planar import score_hand
 
     out = []

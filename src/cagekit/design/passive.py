@@ -44,12 +44,16 @@ def load_passive_config(path: str | None) -> dict:
 
 
 def passive_sweep_designs(config: dict):
+    """``(id, params)`` pairs of the passive design table ``config["table"]`` (lists of r_p, r_d, k_p,
+    k_d, l_p, p_w values; every combination), for :func:`cagekit.design.sweep.run_sweep`."""
     from cagekit.underactuated.passive import passive_designs
 
     return passive_designs({k: tuple(v) for k, v in config["table"].items()})
 
 
 def passive_sweep_config() -> dict:
+    """The default study configuration (:func:`load_passive_config` without overrides): the default
+    object radii, grid and scoring rule, plus the default design table under ``"table"``."""
     return load_passive_config(None)
 
 
@@ -67,6 +71,12 @@ def score_passive_batch(batch, config: dict) -> list[DesignResult]:
 
 
 def passive_summary(rows: list[dict], elapsed: float) -> dict:
+    """JSON summary of a passive sweep: ``{"designs", "elapsed_s", "best"}``.
+
+    ``rows`` are the stored designs (:meth:`SweepStore.designs`), ``elapsed`` the wall time (s).
+    ``best`` is the highest-scoring design's parameters (r_p, r_d, k_p, k_d, l_p, l_d, p_w), its
+    ``c_T`` and ``id`` (None when there are no rows; unscored designs rank last).
+    """
     best = max(rows, key=lambda r: (r["score"] if r["score"] is not None else -1.0), default=None)
     out = {"designs": len(rows), "elapsed_s": round(elapsed, 3), "best": None}
     if best is not None:

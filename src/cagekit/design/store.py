@@ -126,6 +126,13 @@ class SweepStore:
 
     @classmethod
     def open(cls, path: str | Path, stage: str = "") -> "SweepStore":
+        """Open an existing store at ``path`` (``stage`` of it: "" the first stage) to read or resume.
+
+        Raises
+        ------
+        UserError
+            The file does not exist or is not a cagekit sweep database.
+        """
         path = Path(path)
         if not path.is_file():
             raise UserError("sweep results file not found", source=str(path))
@@ -168,6 +175,7 @@ class SweepStore:
         return out
 
     def done_ids(self) -> set[str]:
+        """Ids of the designs stored in this stage (empty when the stage was never created)."""
         if not self.has_stage():
             return set()
         return {r[0] for r in self.con.execute(f"SELECT id FROM {self._p}designs")}
@@ -195,6 +203,9 @@ class SweepStore:
         return [{"id": i, "params": json.loads(p), "score": s, "extra": json.loads(e or "{}")} for i, p, s, e in rows]
 
     def results(self) -> list[tuple[str, str, dict]]:
+        """Per-item results of this stage as ``(design_id, item, values)`` tuples, sorted by design id
+        then item (e.g. one item per object spec with its ``H_O``, ``Q``, ...); empty when the stage was
+        never created."""
         if not self.has_stage():
             return []
         rows = self.con.execute(f"SELECT design_id, item, values_json FROM {self._p}results "
@@ -206,6 +217,7 @@ class SweepStore:
         return {"designs": self.designs(), "results": self.results()}
 
     def close(self) -> None:
+        """Close the database connection."""
         self.con.close()
 
 

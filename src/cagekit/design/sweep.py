@@ -24,6 +24,22 @@ __all__ = ["SweepSummary", "run_sweep"]
 
 @dataclass(frozen=True)
 class SweepSummary:
+    """What :func:`run_sweep` did.
+
+    Attributes
+    ----------
+    path : Path
+        The SQLite store.
+    designs : int
+        Designs stored in this stage after the run (earlier runs included).
+    computed : int
+        Designs scored by this run.
+    skipped : int
+        Designs already in the store (resume), not scored again.
+    elapsed_s : float
+        Wall time of the run (s).
+    """
+
     path: Path
     designs: int
     computed: int

@@ -56,13 +56,21 @@ class PlanarDesign:
         return s
 
     def params(self) -> dict:
+        """Plain data (JSON) of the design; :meth:`from_params` inverts it."""
         return {"topology": self.topology, "p": self.p, "d": self.d, "phi": list(self.phi)}
 
     @staticmethod
     def from_params(d: dict) -> "PlanarDesign":
+        """The design of :meth:`params` ``d``."""
         return PlanarDesign(d["topology"], float(d["p"]), float(d["d"]), tuple(float(v) for v in d.get("phi", ())))
 
     def link_lengths(self) -> list[float]:
+        """Link lengths of one finger, proximal to distal (normalised: finger plus half palm = 1).
+
+        The rules of the module docstring: ``[1 - p]`` for one joint; otherwise the distal link is
+        ``d``, a proximal prismatic link is ``p`` and the other links share ``1 - p - d`` equally (PR,
+        PP: the distal link is ``1 - p``).
+        """
         t, p, d = self.topology, self.p, self.d
         n = len(t)
         if n == 1:
@@ -96,6 +104,7 @@ class PlanarDesign:
         return Finger(tuple(joints), (self.p, 0.0), "right")
 
     def hand(self) -> Hand:
+        """The symmetric two-finger hand: :meth:`finger` and its mirror image, palm width 2 p."""
         right = self.finger()
         return Hand(self.id, (right, right.mirrored()), palm_width=2 * self.p)
 

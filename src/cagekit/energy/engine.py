@@ -87,6 +87,8 @@ def register_model(model_cls: type, *, pose_context, config_free, free_grid, out
 
 
 def registered_models() -> tuple[type, ...]:
+    """The model classes registered with :func:`register_model` (e.g. the planar and spatial chains),
+    in registration order."""
     return tuple(_IMPLS)
 
 

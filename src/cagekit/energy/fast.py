@@ -38,6 +38,21 @@ _SIZES = {1: (513,), 2: (97, 49), 3: (49, 25, 25)}
 
 #: The planar finger as the engine sees it: ``Finger.kernel_arrays()`` as named fields.
 PlanarChain = namedtuple("PlanarChain", "types lengths angles base_r sign")
+PlanarChain.__doc__ = """A planar finger as the compiled engine sees it (:meth:`Finger.kernel_arrays`).
+
+Attributes
+----------
+types : (n,) int64
+    Joint types, 0 = revolute, 1 = prismatic.
+lengths : (n,) float
+    Link lengths (normalised).
+angles : (n,) float
+    Fixed direction phi of each prismatic joint relative to the previous link (rad; 0 for revolute).
+base_r : (2,) float
+    The finger base as a right finger, (sign * base_x, base_y), hand frame.
+sign : float
+    +1.0 for a right finger, -1.0 for a left one (mirrored about the y axis).
+"""
 
 
 def default_sizes(finger: Finger) -> tuple[int, ...]:

@@ -28,6 +28,26 @@ from cagekit.kinematics.model import Hand
 
 __all__ = ["PoseGrid", "EnergyField", "compute_field", "setpoint_grid", "finger_setpoint_grid", "load_field"]
 
+NBETA_MESSAGE = ("nbeta must be 1 or at least 3 (with 2 orientations the rotation derivative is the difference "
+                 "of one neighbour with itself)")
+
+
+def check_nbeta(shape: Shape, nbeta: int, source: str = "nbeta") -> None:
+    """Refuse exactly 2 orientations of a rotational (non-circular) object (a :class:`UserError`).
+
+    beta is periodic, so with 2 orientations both neighbours of each one are the other: the central
+    difference in beta is exactly 0 and every 3-D force set is flat (H = 0).
+    """
+    if shape.rotational and math.isfinite(shape.period) and int(nbeta) == 2:
+        raise UserError(NBETA_MESSAGE, source=source)
+
+
+def _array_summary(a) -> str:
+    a = np.asarray(a)
+    if a.size == 0:
+        return "[]"
+    return f"[{float(a.min()):.4g}..{float(a.max()):.4g}]"
+
 
 @dataclass(frozen=True, eq=False)
 class PoseGrid:
@@ -37,13 +57,23 @@ class PoseGrid:
     y: np.ndarray
     beta: np.ndarray
 
+    def __repr__(self) -> str:
+        return (f"PoseGrid(shape={self.shape}, x={_array_summary(self.x)}, y={_array_summary(self.y)}, "
+                f"beta={_array_summary(self.beta)})")
+
     @staticmethod
     def default(hand: Hand, shape: Shape, nx: int = 24, ny: int = 12, nbeta: int = 6) -> "PoseGrid":
         """The grid in front of the hand used throughout (SPEC section 7: 24 x 12 positions).
 
         x spans +-(largest |base x| + half a finger length), y spans (0, one finger length]; beta takes
         ``nbeta`` orientations over one symmetry period (one orientation for circles).
+
+        Raises
+        ------
+        UserError
+            ``nbeta == 2`` for a rotational object (see :func:`check_nbeta`).
         """
+        check_nbeta(shape, nbeta)
         reach = max(sum(j.length for j in f.joints) for f in hand.fingers)
         xw = max(abs(f.base[0]) for f in hand.fingers) + 0.5 * reach
         x = np.linspace(-xw, xw, nx)
@@ -56,10 +86,12 @@ class PoseGrid:
 
     @property
     def shape(self) -> tuple[int, int, int]:
+        """(nx, ny, nb)."""
         return (len(self.x), len(self.y), len(self.beta))
 
     @property
     def size(self) -> int:
+        """Number of poses, nx * ny * nb."""
         return int(np.prod(self.shape))
 
     @cached_property
@@ -74,6 +106,7 @@ class PoseGrid:
         return self.poses.reshape(-1, 3)
 
     def to_dict(self) -> dict:
+        """The axes as lists (JSON)."""
         return {"x": self.x.tolist(), "y": self.y.tolist(), "beta": self.beta.tolist()}
 
 
@@ -97,8 +130,11 @@ class EnergyField:
 
     Attributes
     ----------
-    hand, shape, grid
-        What was computed.
+    hand : Hand
+    shape : Shape
+        The *object* (a :class:`~cagekit.geometry.shapes.Shape`), not an array shape: the grid's
+        array shape is ``grid.shape``, (nx, ny, nb).
+    grid : PoseGrid
     finger_setpoints : tuple of (S_k, n_k) float
         Distinct set points of each finger.
     finger_energy : tuple of (S_k, nx, ny, nb) float
@@ -108,6 +144,7 @@ class EnergyField:
         Hand input i uses set point ``index[i, k]`` of finger k.
     finger_displaced : tuple of (S_k, nx, ny, nb, n_k) float, or None
     engine, version : str
+    meta : dict
     """
 
     hand: Hand
@@ -122,8 +159,15 @@ class EnergyField:
     meta: dict = field(default_factory=dict)
 
     # --- hand-level views --------------------------------------------------------------------
+    def __repr__(self) -> str:
+        lib = self.meta.get("library") if isinstance(self.meta, dict) else None
+        extra = f", library={lib.get('family', '?')!r}" if isinstance(lib, dict) else ""
+        return (f"EnergyField(hand={self.hand.name!r}, object={self.shape.spec!r}, grid={self.grid.shape}, "
+                f"n_inputs={self.n_inputs}, engine={self.engine!r}{extra})")
+
     @property
     def n_inputs(self) -> int:
+        """Number of hand inputs (rows of :attr:`index`)."""
         return len(self.index)
 
     @property
@@ -132,7 +176,12 @@ class EnergyField:
         return np.concatenate([sp[self.index[:, k]] for k, sp in enumerate(self.finger_setpoints)], axis=1)
 
     def energy(self, inputs=None) -> np.ndarray:
-        """Hand energy (n, nx, ny, nb) for input indices ``inputs`` (default: all)."""
+        """Hand energy U* (n, nx, ny, nb) for input indices ``inputs`` (default: all n_inputs).
+
+        The sum of the finger energies.  NaN where the object overlaps an open finger (for every input),
+        and, for fields computed with ``palm_poses=False``, where it overlaps the palm; other poses that
+        overlap the palm keep finite energies, so mask with :attr:`defined` (or :attr:`valid`).
+        """
         idx = self.index if inputs is None else self.index[np.atleast_1d(inputs)]
         return sum(self.finger_energy[k][idx[:, k]] for k in range(len(self.finger_energy)))
 
@@ -169,7 +218,16 @@ class EnergyField:
         return tuple(gradient(e, self.grid, self.shape, self.defined) for e in self.finger_energy)
 
     def gradient(self, inputs=None) -> np.ndarray:
-        """Hand generalised forces (n, nx, ny, nb, 3) = sum of the finger gradients."""
+        """Hand generalised forces w = -grad_q U (not +grad U), shape (n, nx, ny, nb, 3).
+
+        The sum of the finger gradients (:attr:`finger_gradients`) for input indices ``inputs``
+        (default: all n_inputs).  Components (-dU/dx, -dU/dy, -(1/rho) dU/dbeta), rho the object's
+        :attr:`Shape.radius`.  Finite differences: central where both neighbours along an axis are
+        :attr:`defined`, one-sided where one is.  NaN at undefined poses (not :attr:`defined`), and in
+        the component of an axis along which a defined pose has no defined neighbour (e.g. the lowest
+        row of a rotational object where only one orientation is defined, or a pose walled in by the
+        palm and the fingers): such poses can be :attr:`valid` and still carry NaN.
+        """
         idx = self.index if inputs is None else self.index[np.atleast_1d(inputs)]
         return sum(self.finger_gradients[k][idx[:, k]] for k in range(len(self.finger_gradients)))
 
@@ -309,13 +367,20 @@ def check_setpoints(hand: Hand, setpoints, source: str = "--setpoint") -> np.nda
     return sp
 
 
-def compute_field(hand: Hand, shape: Shape, grid: PoseGrid | None = None, *, inputs=None, finger_setpoints=None,
+def compute_field(hand: Hand | str, shape: Shape | str, grid: PoseGrid | None = None, *, inputs=None, finger_setpoints=None,
                   engine: str = "fast", displaced: bool = False, progress: bool = False,
                   sizes=None, palm_poses: bool = True) -> EnergyField:
     """Energy field of ``hand`` and ``shape`` over ``grid``.
 
     Parameters
     ----------
+    hand : Hand or str
+        A hand, or a reference for :func:`cagekit.kinematics.handfile.load_hand` (``builtin:t42f``, a
+        YAML path).
+    shape : Shape or str
+        The object, or a spec for :func:`cagekit.geometry.shapes.parse_object` (``circle:radius=0.15``).
+    grid : PoseGrid, optional
+        Default :meth:`PoseGrid.default`.
     inputs : (n, n_actuators) float, optional
         Hand set points.  Or:
     finger_setpoints : list of (S_k, n_k) float, optional
@@ -338,7 +403,10 @@ def compute_field(hand: Hand, shape: Shape, grid: PoseGrid | None = None, *, inp
     (81, (81, 5, 4, 1), (81, 5, 4, 1, 3))
     """
     from cagekit import __version__
+    from cagekit.kinematics.handfile import load_hand
 
+    hand = load_hand(hand)
+    shape = parse_object(shape)
     grid = PoseGrid.default(hand, shape) if grid is None else grid
     sps, index = _finger_inputs(hand, inputs, finger_setpoints)
     for f, s in zip(hand.fingers, sps):

@@ -48,6 +48,18 @@ class FingerSolution:
 
 @dataclass(frozen=True)
 class HandSolution:
+    """Result of :func:`solve_hand` for one pose and hand set point.
+
+    Attributes
+    ----------
+    valid : bool
+        Every open finger is clear of the object and the object does not overlap the palm.
+    energy : float
+        Hand energy U* (sum of the finger energies, the units of :attr:`Hand.u_max`); NaN when not valid.
+    fingers : tuple of FingerSolution
+        The per-finger solutions, in the hand's finger order.
+    """
+
     valid: bool
     energy: float
     fingers: tuple[FingerSolution, ...]

@@ -351,9 +351,10 @@ def hand_scores(hand, objects, *, grids=None, nx: int = 24, ny: int = 12, nbeta:
 
     Parameters
     ----------
-    hand : Hand
-        A two-finger hand.
-    objects : sequence of Shape or spec strings
+    hand : Hand or str
+        A two-finger hand, or a reference for :func:`cagekit.kinematics.handfile.load_hand`
+        (``builtin:t42f``, a YAML path).
+    objects : Shape, spec string, or a sequence of them
     grids : sequence of PoseGrid, optional
         One per object; default :meth:`PoseGrid.default` with ``nx``, ``ny``, ``nbeta``.
     per_joint : int
@@ -373,9 +374,13 @@ def hand_scores(hand, objects, *, grids=None, nx: int = 24, ny: int = 12, nbeta:
     (18, 0.00285, 0.348)
     """
     from cagekit.energy.field import PoseGrid, compute_field, setpoint_grid
-    from cagekit.geometry.shapes import parse_object
+    from cagekit.geometry.shapes import Shape, parse_object
+    from cagekit.kinematics.handfile import load_hand
 
+    hand = load_hand(hand)
     _check_two_fingers(hand)
+    if isinstance(objects, (str, Shape)):
+        objects = [objects]
     shapes = [parse_object(o) for o in objects]
     if not shapes:
         raise UserError("give at least one object", source="--object")

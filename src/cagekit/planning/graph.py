@@ -129,12 +129,19 @@ class EnergyGraph:
     step_length: float = math.inf
     dropped: dict = dc_field(default_factory=dict)
 
+    def __repr__(self) -> str:
+        step = "" if self.kind != "settle" else f", step_length={self.step_length:.4g}"
+        return (f"EnergyGraph(kind={self.kind!r}, grid=({len(self.x)}, {len(self.y)}), n_nodes={self.n_nodes}, "
+                f"n_edges={self.n_edges}, n_inputs={self.n_inputs}, min_force={self.min_force:.4g}{step})")
+
     @property
     def n_nodes(self) -> int:
+        """Number of nodes (grid cells in the graph)."""
         return len(self.cells)
 
     @property
     def n_edges(self) -> int:
+        """Number of edges."""
         return len(self.src)
 
     @cached_property

@@ -99,8 +99,13 @@ class Trial:
     last_plan: PlanStep | None = None
     eta: float = 0.0
 
+    def __repr__(self) -> str:
+        return (f"Trial(start={_pt(self.start)}, goal={_pt(self.goal)}, success={self.success}, "
+                f"reason={self.reason!r}, n_steps={self.n_steps})")
+
     @property
     def n_steps(self) -> int:
+        """Number of executed steps."""
         return len(self.steps)
 
 
@@ -150,7 +155,18 @@ def run_closed_loop(planner: Planner, plant, start, goal, *, eta: float, max_ite
 
 @dataclass(eq=False)
 class Experiment:
-    """Results of :func:`run_trials`."""
+    """Results of :func:`run_trials`.
+
+    Attributes
+    ----------
+    trials : list of Trial
+    eta, max_iter, m
+        The loop and planner settings used.
+    plant : str
+        The plant's name; ``options`` its options.
+    hand, object : str
+        The library's hand name and object spec ("" when not known).
+    """
 
     trials: list
     eta: float
@@ -158,6 +174,13 @@ class Experiment:
     m: int
     plant: str
     options: dict
+    hand: str = ""
+    object: str = ""
+
+    def __repr__(self) -> str:
+        return (f"Experiment(hand={self.hand!r}, object={self.object!r}, plant={self.plant!r}, "
+                f"trials={len(self.trials)}, successes={self.successes()}, reasons={self.reasons()}, "
+                f"eta={self.eta:.4g}, m={self.m}, max_iter={self.max_iter})")
 
     def summary(self) -> dict:
         """``{"trials", "reachable_goals", "success_rate", "median_steps", "step_latency_ms"}``.
@@ -193,6 +216,12 @@ class Experiment:
     def successes(self) -> int:
         """Trials that reached their goal and had a path (the success rate's numerator)."""
         return sum(1 for t in self.trials if t.had_path and t.success)
+
+
+def _pt(p) -> str:
+    if p is None:
+        return "None"
+    return "(" + ", ".join(f"{float(v):.4g}" for v in np.ravel(p)) + ")"
 
 
 def draw_pairs(positions: np.ndarray, n: int, rng: np.random.Generator, min_distance: float = 0.0) -> np.ndarray:
@@ -263,4 +292,5 @@ def run_trials(field: EnergyField, n_goals: int, *, seed=None, plant: str = "mod
 
         it = track(it, description="trials", total=len(pairs))
     trials = [run_closed_loop(planner, pl, pos[pairs[i, 0]], pos[pairs[i, 1]], eta=eta, max_iter=max_iter) for i in it]
-    return Experiment(trials, eta, int(max_iter), int(planner.m), plant, dict(plant_options))
+    return Experiment(trials, eta, int(max_iter), int(planner.m), plant, dict(plant_options),
+                      hand=field.hand.name, object=field.shape.spec)

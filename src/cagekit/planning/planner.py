@@ -557,6 +557,12 @@ class Planner:
             self._cost = np.empty(n)
             self._cost_key = None
 
+    def __repr__(self) -> str:
+        f = self.field
+        return (f"Planner(hand={f.hand.name!r}, object={f.shape.spec!r}, kind={self.kind!r}, "
+                f"n_nodes={self.graph.n_nodes}, n_edges={self.graph.n_edges}, n_inputs={f.n_inputs}, "
+                f"m={self.m}, eta={self.eta:.4g}, budget={self.budget})")
+
     # --- the three parts of a step --------------------------------------------------------------
     def snap(self, p) -> np.ndarray:
         """The ``m`` nodes nearest to ``p`` (x, y), nearest first: (m,) int."""

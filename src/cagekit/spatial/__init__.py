@@ -10,9 +10,11 @@
   manipulability radius, M_avg and the ranking.
 """
 
+from cagekit.spatial.field import compute_spatial_field
 from cagekit.spatial.handfile import builtin_spatial_hands, is_spatial_ref, load_spatial_hand
+from cagekit.spatial.metric import hand_m_avg
 from cagekit.spatial.model import DHJoint, SpatialFinger, SpatialHand
 from cagekit.spatial.objects import Solid, box, cube, parse_solid, sphere
 
 __all__ = ["DHJoint", "SpatialFinger", "SpatialHand", "Solid", "cube", "box", "sphere", "parse_solid",
-           "load_spatial_hand", "builtin_spatial_hands", "is_spatial_ref"]
+           "load_spatial_hand", "builtin_spatial_hands", "is_spatial_ref", "hand_m_avg", "compute_spatial_field"]

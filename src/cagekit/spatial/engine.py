@@ -45,9 +45,27 @@ SPATIAL_TOL_MAX = 0.02
 
 #: The spatial finger as the engine sees it (``SpatialFinger.kernel_arrays()`` as named fields).
 DHChain = namedtuple("DHChain", "types dh base mirror radius collide")
+DHChain.__doc__ = """A spatial finger as the compiled engine sees it (:meth:`SpatialFinger.kernel_arrays`).
+
+Attributes
+----------
+types : (n,) int64
+    Joint types, 0 = revolute, 1 = prismatic.
+dh : (n, 4) float
+    Denavit-Hartenberg parameters per joint, ``[a, alpha, d, theta]`` (lengths normalised, angles in rad).
+base : (4, 4) float
+    Homogeneous transform of the finger base in the hand (palm) frame.
+mirror : float
+    +1.0, or -1.0 for a mirrored finger.
+radius : float
+    Link (capsule) radius, normalised length.
+collide : (n,) int64
+    1 where the link touches objects, 0 where it is ignored.
+"""
 
 
 def dh_chain(finger: SpatialFinger) -> DHChain:
+    """The :class:`DHChain` of ``finger`` (its kernel arrays as named fields)."""
     return DHChain(*finger.kernel_arrays())
 
 

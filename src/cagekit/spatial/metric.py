@@ -188,6 +188,28 @@ def field_radii(field) -> np.ndarray:
 
 @dataclass(frozen=True, eq=False)
 class ObjectResult:
+    """M_avg of one hand and one object (:func:`hand_m_avg`).
+
+    Attributes
+    ----------
+    object : str
+        The solid's canonical spec.
+    Q : int
+        Defined workspace poses (no overlap with the palm or an open finger): the poses averaged over.
+    m_avg : float
+        Mean manipulability radius over those poses (normalised force units; 0 when Q = 0).
+    radius : (P,) float
+        Radius at every workspace pose (flat, C order of :attr:`Workspace.poses`); NaN where undefined.
+    energy_s, metric_s : float
+        Wall time (s) of the energy field and of the radii.
+    reached : int
+        Defined poses some finger reaches (:attr:`SpatialField.valid`).
+    all_reach : int
+        Defined poses every finger reaches (:attr:`SpatialField.all_reach`).
+    positive : int
+        Poses with a radius > 0.
+    """
+
     object: str
     Q: int
     m_avg: float
@@ -199,6 +221,7 @@ class ObjectResult:
     positive: int = 0
 
     def to_dict(self) -> dict:
+        """JSON-ready summary (without the radius array)."""
         return {"object": self.object, "poses": self.Q, "reached_poses": self.reached,
                 "all_fingers_reach": self.all_reach, "positive_radius": self.positive, "M_avg": self.m_avg,
                 "energy_s": round(self.energy_s, 3), "metric_s": round(self.metric_s, 3)}
@@ -206,6 +229,25 @@ class ObjectResult:
 
 @dataclass(frozen=True, eq=False)
 class HandResult:
+    """M_avg of one spatial hand over the objects (:func:`hand_m_avg`).
+
+    Attributes
+    ----------
+    name : str
+        The hand's name.
+    actuators : int
+        Its number of actuators (inputs).
+    m_avg : float
+        Mean of the objects' :attr:`ObjectResult.m_avg`.
+    objects : tuple of ObjectResult
+    elapsed_s : float
+        Wall time (s) of the whole evaluation.
+    settings : dict
+        The resolution used (preset and overrides, stencil step ``h``, joint grids, objects).
+    u_max : float
+        The hand's U_max (the most energy its motors can store).
+    """
+
     name: str
     actuators: int
     m_avg: float
@@ -215,6 +257,7 @@ class HandResult:
     u_max: float = float("nan")
 
     def to_dict(self, detail: bool = False) -> dict:
+        """JSON-ready summary; ``detail`` adds U_max, timings, the objects and the settings."""
         d = {"name": self.name, "actuators": self.actuators, "M_avg": self.m_avg}
         if detail:
             d.update({"U_max": self.u_max, "elapsed_s": round(self.elapsed_s, 3),
@@ -237,11 +280,39 @@ PRESETS = {
 
 def hand_m_avg(hand, objects=DEFAULT_OBJECTS, *, preset: str = "standard", h: float = 0.025, progress=None,
                **overrides) -> HandResult:
-    """M_avg of one spatial hand over the workspace and the objects (module docstring)."""
+    """M_avg of one spatial hand over the workspace and the objects (module docstring).
+
+    Parameters
+    ----------
+    hand : SpatialHand or str
+        A spatial hand, or a reference for :func:`cagekit.spatial.handfile.load_spatial_hand`
+        (``spatial:NAME``, a YAML path).
+    objects : Solid, spec string, or a sequence of them
+        Default :data:`DEFAULT_OBJECTS` (``cube:side=0.3``).
+    preset : str
+        A key of :data:`PRESETS` (``test``, ``fast``, ``standard``, ``fine``).
+    h : float
+        Translational stencil step (normalised length).
+    progress : callable(hand_name, object_spec), optional
+    **overrides
+        Replace entries of the preset (``n``, ``n_orient``, ``per_joint``, ``tendon_inputs``, ``budget``).
+
+    Returns
+    -------
+    HandResult
+    """
+    from cagekit.errors import UserError
     from cagekit.spatial.engine import default_sizes
     from cagekit.spatial.field import Workspace, compute_spatial_field
-    from cagekit.spatial.objects import parse_solid
+    from cagekit.spatial.handfile import load_spatial_hand
+    from cagekit.spatial.objects import Solid, parse_solid
 
+    if preset not in PRESETS:
+        raise UserError(f"unknown preset {preset!r}; allowed: {', '.join(PRESETS)}", source="preset")
+    hand = load_spatial_hand(hand)
+    if isinstance(objects, (str, Solid)):
+        objects = [objects]
+    objects = [o.spec if isinstance(o, Solid) else o for o in objects]
     cfg = dict(PRESETS[preset])
     cfg.update(overrides)
     t0 = time.perf_counter()

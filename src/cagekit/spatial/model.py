@@ -41,16 +41,19 @@ __all__ = ["DHJoint", "SpatialFinger", "SpatialHand", "Coupling", "transform", "
 
 
 def rot_x(a: float) -> np.ndarray:
+    """(3, 3) rotation matrix by angle ``a`` (rad) about the x axis (right-handed, active)."""
     c, s = math.cos(a), math.sin(a)
     return np.array([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]])
 
 
 def rot_y(a: float) -> np.ndarray:
+    """(3, 3) rotation matrix by angle ``a`` (rad) about the y axis (right-handed, active)."""
     c, s = math.cos(a), math.sin(a)
     return np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
 
 
 def rot_z(a: float) -> np.ndarray:
+    """(3, 3) rotation matrix by angle ``a`` (rad) about the z axis (right-handed, active)."""
     c, s = math.cos(a), math.sin(a)
     return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
 

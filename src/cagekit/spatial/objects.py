@@ -94,18 +94,29 @@ def _positive(name, v, source):
 
 
 def cube(side: float, *, source: str | None = None) -> Solid:
-    """A cube of edge ``side`` centred on its reference point, edges along the body axes."""
+    """A cube of edge ``side`` (normalised length) centred on its reference point, edges along the body axes.
+
+    ``source`` names where the value came from in a :class:`~cagekit.errors.UserError` (non-positive side).
+    """
     s = _positive("side", side, source) / 2
     return Solid("cube", f"cube:side={_fmt(2 * s)}", (s, s, s))
 
 
 def box(x: float, y: float, z: float, *, source: str | None = None) -> Solid:
-    """A box of edge lengths (x, y, z) along the body axes, centred on its reference point."""
+    """A box of edge lengths (x, y, z) (normalised lengths) along the body axes, centred on its reference point.
+
+    ``source`` names where the values came from in a :class:`~cagekit.errors.UserError` (a non-positive edge).
+    """
     h = tuple(_positive(n, v, source) / 2 for n, v in (("x", x), ("y", y), ("z", z)))
     return Solid("box", f"box:x={_fmt(2 * h[0])},y={_fmt(2 * h[1])},z={_fmt(2 * h[2])}", h)
 
 
 def sphere(radius: float, *, source: str | None = None) -> Solid:
+    """A sphere of radius ``radius`` (normalised length) centred on its reference point.
+
+    Its energy does not depend on the orientation, so workspaces give it one orientation.  ``source``
+    names where the value came from in a :class:`~cagekit.errors.UserError` (non-positive radius).
+    """
     r = _positive("radius", radius, source)
     return Solid("sphere", f"sphere:radius={_fmt(r)}", (r, r, r))
 

@@ -81,6 +81,11 @@ def link_gaps(alpha, model, scene, ctx, out):
 
 
 def coarse_sizes(finger: SpatialFinger) -> tuple[int, ...]:
+    """Points per joint of the reference solver's coarse joint grid for ``finger`` (one int per joint).
+
+    Fixed by the number of joints: (721,) for one joint, (181, 91) for two, (61, 41, 41) for three,
+    (21, 17, 15, 15) for four, 11 each beyond; used by :func:`coarse_axes` (the set point is added to each).
+    """
     return _COARSE.get(finger.n_joints, (11,) * finger.n_joints)
 
 
