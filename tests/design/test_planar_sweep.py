@@ -13,7 +13,7 @@ phi_values: [0.0, 1.5707963267948966]
 objects: ["circle:radius=0.1", "square:side=0.25"]
 nx: 8
 ny: 4
-nbeta: 2
+nbeta: 1
 per_joint: 3
 refine_top: 2
 refine_levels: {"1": 5, "2": 5, "3": 4}

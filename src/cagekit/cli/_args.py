@@ -68,6 +68,16 @@ def positive_int(option: str, value: int, minimum: int = 1) -> int:
     return value
 
 
+def check_nbeta(option: str, value: int) -> int:
+    """``--nbeta``: 1 or at least 3 (with 2 orientations the rotation derivative is degenerate)."""
+    from cagekit.design.planar import NBETA_2_MESSAGE
+
+    positive_int(option, value, 1)
+    if value == 2:
+        raise UserError(NBETA_2_MESSAGE, source=option)
+    return value
+
+
 HAND_HELP = "the hand: a YAML hand file or a built-in hand builtin:NAME (e.g. builtin:t42f)"
 OBJECT_HELP = ("the object, as a spec string: circle:radius=R, square:side=S, rect:width=W,height=H, "
                "egg:r1=R1,r2=R2,offset=D or 'polygon:vertices=X1 Y1;X2 Y2;...' (normalised lengths)")

@@ -6,8 +6,8 @@ only: the grasp polygon and its opening are planar constructs) as null::
     {"H": null, "M_avg": <float>, "U_max": <float>,
      "objects": [{"object": SPEC, "H_O": null, "Q": <int>, "mean_radius": <float>, "mean_cage_radius": null}]}
 
-M_avg and the pose counts are those of :mod:`cagekit.spatial.metric` at the ranking's "standard" preset; the
-planar grid options (--nx, --ny, --nbeta, --per-joint, --no-containment) do not apply and are reported as
+M_avg and the pose counts are those of :mod:`cagekit.spatial.metric` at the ranking's preset (``--preset``,
+default "standard"; a progress bar over the objects on stderr unless ``--quiet``); the planar grid options (--nx, --ny, --nbeta, --per-joint, --no-containment) do not apply and are reported as
 ignored when set.
 """
 
@@ -27,17 +27,23 @@ def run_spatial_metric(args) -> int:
     changed = [o for o, v, d in (("--nx", args.nx, 24), ("--ny", args.ny, 12), ("--nbeta", args.nbeta, 6),
                                  ("--per-joint", args.per_joint, 10), ("--no-containment", args.no_containment,
                                                                       False)) if v != d]
+    preset = args.preset or "standard"
     if changed:
-        print(f"cagekit: note: {', '.join(changed)} apply to planar hands; a spatial hand uses the 'standard' preset of "
-              "'cagekit rank spatial'", file=sys.stderr)
-    res = hand_m_avg(hand, specs, preset="standard")
+        print(f"cagekit: note: {', '.join(changed)} apply to planar hands; a spatial hand uses the '{preset}' preset "
+              "of 'cagekit rank spatial' (--preset)", file=sys.stderr)
+    from cagekit.progress import progress_bar
+
+    with progress_bar(disable=args.quiet) as prog:
+        task = prog.add_task(f"{hand.name} ({preset}): objects", total=len(specs))
+        res = hand_m_avg(hand, specs, preset=preset, progress=lambda _h, _o: prog.advance(task))
     out = {"H": None, "M_avg": res.m_avg, "U_max": hand.u_max,
            "objects": [{"object": s, "H_O": None, "Q": o.Q, "mean_radius": o.m_avg, "mean_cage_radius": None}
                        for s, o in zip(args.object, res.objects)]}
     if args.json:
         print(json.dumps(out))
         return 0
-    print(f"{hand.name} (spatial): M_avg = {res.m_avg:.6g}, U_max = {hand.u_max:.6g} ({res.elapsed_s:.1f} s)")
+    print(f"{hand.name} (spatial, {preset} preset): M_avg = {res.m_avg:.6g}, U_max = {hand.u_max:.6g} "
+          f"({res.elapsed_s:.1f} s)")
     for o in out["objects"]:
         print(f"  {o['object']}: Q = {o['Q']}, mean radius = {o['mean_radius']:.4g}")
     return 0

@@ -34,7 +34,8 @@ def register(subparsers) -> None:
     p.add_argument("--nx", type=int, default=24, help="positions across the palm (default 24)")
     p.add_argument("--ny", type=int, default=12, help="positions out of the palm (default 12)")
     p.add_argument("--nbeta", type=int, default=6,
-                   help="object orientations over one symmetry period (default 6; circles always use 1)")
+                   help="object orientations over one symmetry period (default 6; circles always use 1; "
+                        "1 or >= 3: with 2 the rotation derivative is degenerate)")
     p.add_argument("--per-joint", type=int, default=10, metavar="N",
                    help="set points per joint, evenly spaced over its range (default 10: 100 inputs per "
                         "two-joint finger)")
@@ -79,13 +80,13 @@ def compute_field_progress(hand, shape, grid, *, finger_setpoints=None, inputs=N
 
 
 def run(args) -> int:
-    from cagekit.cli._args import load_hand_arg, load_object_arg, positive_int
+    from cagekit.cli._args import check_nbeta, load_hand_arg, load_object_arg, positive_int
     from cagekit.energy.field import PoseGrid, setpoint_grid
     from cagekit.errors import UserError
 
     nx = positive_int("--nx", args.nx, 2)
     ny = positive_int("--ny", args.ny, 2)
-    nb = positive_int("--nbeta", args.nbeta, 1)
+    nb = check_nbeta("--nbeta", args.nbeta)
     per = positive_int("--per-joint", args.per_joint, 2)
     if not str(args.out).endswith(".npz"):
         raise UserError(f"the field file must end in .npz, got {args.out!r}", source="--out")

@@ -35,8 +35,13 @@ def register(subparsers) -> None:
                     "by the cage strength of its displaced hand configuration, s = clip(1 - L_open / diameter, 0, 1), "
                     "and by default counts it only while the object lies inside the grasp polygon. "
                     "H_O = sum of caging radii / (U_max * Q) over the Q valid poses; H is the mean of H_O over the "
-                    "objects; M_avg the mean manipulability radius.",
-        epilog="example: cagekit metric builtin:t42f --object circle:radius=0.15 --object square:side=0.3 --json",
+                    "objects; M_avg the mean manipulability radius. Spatial hands (spatial:NAME, e.g. "
+                    "spatial:model_b, or a 'kind: spatial' hand file) get the 6-D M_avg of 'cagekit rank spatial' "
+                    "instead (objects cube:side=S, box:x=X,y=Y,z=Z, sphere:radius=R; H and the caging scores "
+                    "null), at the resolution --preset sets; the planar grid options do not apply to them.",
+        epilog="examples:\n"
+               "  cagekit metric builtin:t42f --object circle:radius=0.15 --object square:side=0.3 --json\n"
+               "  cagekit metric spatial:model_b --object cube:side=0.3 --preset fast --json",
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     p.add_argument("hand", metavar="HAND", help=HAND_HELP)
@@ -45,12 +50,18 @@ def register(subparsers) -> None:
     p.add_argument("--nx", type=int, default=24, help="positions across the palm (default 24)")
     p.add_argument("--ny", type=int, default=12, help="positions out of the palm (default 12)")
     p.add_argument("--nbeta", type=int, default=6,
-                   help="object orientations over one symmetry period (default 6; circles always use 1)")
+                   help="object orientations over one symmetry period (default 6; circles always use 1; "
+                        "1 or >= 3: with 2 the rotation derivative is degenerate)")
     p.add_argument("--per-joint", type=int, default=10, metavar="N",
                    help="set points per joint, evenly spaced over its range (default 10)")
     p.add_argument("--no-containment", action="store_true",
                    help="cage strength from the opening alone (SPEC's formula), also when the object lies outside "
                         "the grasp polygon")
+    p.add_argument("--preset", choices=("test", "fast", "standard", "fine"), default=None,
+                   help="spatial hands only: the resolution preset of 'cagekit rank spatial' (default standard: "
+                        "about 2 minutes per object for a hand like model_b on two cores; fast: about 15 s, "
+                        "quicker; test: seconds; fine: finer)")
+    p.add_argument("--quiet", action="store_true", help="spatial hands: no progress bar on stderr")
     p.add_argument("--json", action="store_true",
                    help="print one JSON object instead of a table: {H, M_avg, U_max, objects: [{object (the SPEC as "
                         "typed), H_O, Q (valid poses), mean_radius, mean_cage_radius}, ...]} (spatial hands: H, H_O "
@@ -65,13 +76,18 @@ def run(args) -> int:
         from cagekit.cli._spatial_metric import run_spatial_metric
 
         return run_spatial_metric(args)
-    from cagekit.cli._args import load_hand_arg, load_object_arg, positive_int
+    from cagekit.cli._args import check_nbeta, load_hand_arg, load_object_arg, positive_int
     from cagekit.cli._checks import check_field_memory, memory_error
+    from cagekit.errors import UserError
     from cagekit.metrics.scores import hand_scores
+
+    if args.preset is not None:
+        raise UserError("applies to spatial hands (spatial:NAME) only; planar hands use --nx, --ny, --nbeta and "
+                        "--per-joint", source="--preset")
 
     nx = positive_int("--nx", args.nx, 2)
     ny = positive_int("--ny", args.ny, 2)
-    nb = positive_int("--nbeta", args.nbeta, 1)
+    nb = check_nbeta("--nbeta", args.nbeta)
     per = positive_int("--per-joint", args.per_joint, 2)
     hand = load_hand_arg(args.hand)
     shapes = [load_object_arg(s) for s in args.object]

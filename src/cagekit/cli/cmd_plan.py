@@ -88,7 +88,10 @@ def register(subparsers) -> None:
                     "each start to its goal on a plant, re-planning after every step. Reports how many goals had "
                     "a path at the start, the success rate among those (within ETA of the goal), the median "
                     "number of steps of the successes and the latency of one re-planning step (snap, search, "
-                    "select). --json prints exactly {\"trials\", \"reachable_goals\", \"success_rate\", "
+                    "select), then how the trials ended: reached, no_path_at_start (no path from the start: "
+                    "the trials not among the goals with a path), path_lost (had a path at the start, but after "
+                    "some steps the planner found none from where the object was), no_input, ejected, max_iter. "
+                    "--json prints exactly {\"trials\", \"reachable_goals\", \"success_rate\", "
                     "\"median_steps\", \"step_latency_ms\": {\"p50\", \"p95\"}}.",
         epilog="example: cagekit plan run lib.npz --goals 100 --seed 1 --plant model --json",
         formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -142,9 +145,11 @@ def _edges_options(p) -> None:
                         "one grid spacing); default: until it rests")
 
 
-def _run_options(p) -> None:
-    """Options shared by ``plan run`` and ``plot plan``."""
-    p.add_argument("--goals", type=int, default=100, metavar="N", help="number of trials (default 100)")
+def _run_options(p, goals: bool = True) -> None:
+    """Options shared by ``plan run`` and ``plot plan`` (``goals``: add ``--goals``; ``plot plan`` runs one
+    trial and has none)."""
+    if goals:
+        p.add_argument("--goals", type=int, default=100, metavar="N", help="number of trials (default 100)")
     p.add_argument("--seed", type=int, default=0, help="seed of the start/goal draws and the plant noise, >= 0 "
                    "(default 0)")
     p.add_argument("--plant", choices=PLANT_NAMES, default="model",
@@ -366,8 +371,21 @@ def run_run(args) -> int:
     lat = s["step_latency_ms"]
     if lat["p50"] is not None:
         print(f"re-planning step: p50 {lat['p50']:.3f} ms, p95 {lat['p95']:.3f} ms")
-    print("outcomes: " + ", ".join(f"{k} {v}" for k, v in sorted(exp.reasons().items())))
+    print("outcomes: " + ", ".join(f"{k} {v}" for k, v in sorted(outcomes(exp).items())))
     return 0
+
+
+def outcomes(exp) -> dict:
+    """How the trials of ``exp`` ended, with the planner's ``no_path`` split into ``no_path_at_start``
+    (no path from the start: not among the goals with a path) and ``path_lost`` (a path at the start, none
+    later from where the object had got to), so that the counts add up with "goals with a path"."""
+    out: dict = {}
+    for t in exp.trials:
+        k = t.reason
+        if k == "no_path":
+            k = "path_lost" if t.had_path else "no_path_at_start"
+        out[k] = out.get(k, 0) + 1
+    return out
 
 
 def run_example(args) -> int:

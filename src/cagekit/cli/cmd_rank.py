@@ -116,7 +116,7 @@ def run_spatial(args) -> int:
 
         chart = [{**r.to_dict(), "underactuated": h.underactuated} for h, r in results]
         try:
-            save(ranking_figure(chart), args.figure)
+            save(ranking_figure(chart, preset=args.preset), args.figure)
         except OSError as exc:
             raise UserError(f"cannot write the figure: {exc.strerror or exc}", source=args.figure) from None
     if args.json:

@@ -107,7 +107,7 @@ def _spatial(rank_json: str, out: Path) -> tuple[dict, list[str]]:
     from cagekit.plotting.spatial import save
     from cagekit.spatial.objects import parse_solid
 
-    fig, rows = ranking_from_json(rank_json)
+    fig, rows, preset = ranking_from_json(rank_json)
     save(fig, out / "spatial_ranking.png")
     top = max(rows, key=lambda r: (r["M_avg"], r["name"]))
     hand = _hand(top["name"])
@@ -118,7 +118,10 @@ def _spatial(rank_json: str, out: Path) -> tuple[dict, list[str]]:
         fig = hand_view(hand, solid, u, _pushing_pose(hand, solid, u))
     except UserError:
         pass
-    lines = ["## Spatial hands", "", f"Ranking by the 6-D manipulability M_avg, from `{rank_json}`.", "",
+    res = (f"at the '{preset}' resolution preset" if preset else
+           "preset not recorded in the JSON (written by 'cagekit rank spatial --json' without --detail; its "
+           "default is 'standard')")
+    lines = ["## Spatial hands", "", f"Ranking by the 6-D manipulability M_avg, from `{rank_json}`, {res}.", "",
              "![ranking](spatial_ranking.png)", "", "| hand | actuators | M_avg |", "| --- | --- | --- |"]
     lines += [f"| {r['name']} | {r['actuators']} | {r['M_avg']:.4g} |"
               for r in sorted(rows, key=lambda r: (-r["M_avg"], r["name"]))]
@@ -130,7 +133,7 @@ def _spatial(rank_json: str, out: Path) -> tuple[dict, list[str]]:
                   "![hand](spatial_hand.png)", ""]
     save(energy_slices(hand, solid, u), out / "spatial_slices.png")
     lines += ["Energy slices through its 6-D field for that input:", "", "![slices](spatial_slices.png)", ""]
-    return {"hands": rows, "top": top["name"]}, lines
+    return {"hands": rows, "top": top["name"], "preset": preset}, lines
 
 
 def _pushing_pose(hand, solid, u):

@@ -44,9 +44,15 @@ def register(sub) -> None:
                                   "finer inputs (the refinement stage: 25 / 13 / 7 set points per joint for fingers "
                                   "of 1 / 2 / 3 joints), which ranks the topologies and picks the best design.")
     pl.add_argument("--topologies", default=None, help="comma-separated subset, e.g. RR,RRR,PRR (default all 14)")
-    pl.add_argument("--config", default=None, help="YAML file overriding study settings (p_values, d_values, "
-                                                  "phi_values, objects, nx, ny, nbeta, per_joint, refine_top, "
-                                                  "refine_levels)")
+    pl.add_argument("--config", default=None, metavar="FILE.yaml",
+                    help="YAML file overriding study settings; accepted keys (all optional): topologies (list, "
+                         "e.g. [RR, RRR]), p_values, d_values, phi_values (lists of numbers; phi in [0, pi/2] rad, "
+                         "values up to 1e-3 outside, as rounded in design ids, are clipped into the range), "
+                         "objects (list of object specs), nx, ny (integers >= 2), nbeta (1 or >= 3), per_joint "
+                         "(>= 2), asymmetric (true/false), engine_sizes (joint-grid sizes by joints per finger, "
+                         "e.g. {\"1\": [257], \"2\": [49, 25], \"3\": [25, 13, 13]}), refine_top (>= 0), "
+                         "refine_levels (set points per joint by joints per finger, e.g. {\"1\": 25, \"2\": 13, "
+                         "\"3\": 7}); the command-line options override the file")
     pl.add_argument("--per-joint", type=int, default=None, help="set points per joint of the screening (default 4)")
     pl.add_argument("--refine-top", type=int, default=None, metavar="K",
                     help="re-score the K best screened designs of each topology with finer inputs (refine_levels; "

@@ -54,7 +54,7 @@ def register(subparsers) -> None:
                    help="with --object: set points per joint of the library that sets the valid poses (default 10)")
     p.add_argument("--nx", type=int, default=24, help="with --object: positions across the palm (default 24)")
     p.add_argument("--ny", type=int, default=12, help="with --object: positions out of the palm (default 12)")
-    p.add_argument("--nbeta", type=int, default=6, help="with --object: orientations (default 6; circles: 1)")
+    p.add_argument("--nbeta", type=int, default=6, help="with --object: orientations (default 6; circles: 1; 1 or >= 3)")
     p.add_argument("--out", required=True, metavar="FIG.png", help="where to write the figure")
     p.add_argument("--dpi", type=int, default=120, help="resolution (default 120)")
     p.add_argument("--json", action="store_true",
@@ -68,7 +68,7 @@ def register(subparsers) -> None:
 def _field_on_the_fly(args):
     import numpy as np
 
-    from cagekit.cli._args import load_hand_arg, load_object_arg, positive_int
+    from cagekit.cli._args import check_nbeta, load_hand_arg, load_object_arg, positive_int
     from cagekit.cli._checks import check_field_memory, memory_error
     from cagekit.energy.field import PoseGrid, check_setpoints, compute_field, setpoint_grid
     from cagekit.errors import UserError
@@ -81,7 +81,7 @@ def _field_on_the_fly(args):
     shape = load_object_arg(args.object)
     sp = check_setpoints(hand, np.asarray(parse_setpoint_text(args.setpoint), dtype=float))
     nx, ny = positive_int("--nx", args.nx, 2), positive_int("--ny", args.ny, 2)
-    nb = positive_int("--nbeta", args.nbeta, 1)
+    nb = check_nbeta("--nbeta", args.nbeta)
     per = positive_int("--per-joint", args.per_joint, 2)
     check_field_memory(hand, shape, nx, ny, nb, per, extra_inputs=1)
     try:

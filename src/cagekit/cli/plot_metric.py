@@ -34,7 +34,7 @@ def register(subparsers) -> None:
                         "largest caging radius); write --pose=X,Y when X is negative")
     p.add_argument("--nx", type=int, default=24, help="positions across the palm (default 24)")
     p.add_argument("--ny", type=int, default=12, help="positions out of the palm (default 12)")
-    p.add_argument("--nbeta", type=int, default=6, help="orientations (default 6; circles: 1)")
+    p.add_argument("--nbeta", type=int, default=6, help="orientations (default 6; circles: 1; 1 or >= 3)")
     p.add_argument("--per-joint", type=int, default=10, metavar="N", help="set points per joint (default 10)")
     p.add_argument("--no-containment", action="store_true",
                    help="cage strength from the opening alone (see 'cagekit metric --help')")
@@ -63,7 +63,7 @@ def nearest_valid_pose(field, pose) -> tuple[int, int, int]:
 
 
 def run(args) -> int:
-    from cagekit.cli._args import load_hand_arg, load_object_arg, positive_int
+    from cagekit.cli._args import check_nbeta, load_hand_arg, load_object_arg, positive_int
     from cagekit.cli.plot_field import check_figure_path
     from cagekit.energy.field import PoseGrid, compute_field, setpoint_grid
     from cagekit.errors import UserError
@@ -73,7 +73,7 @@ def run(args) -> int:
     hand = load_hand_arg(args.hand)
     shape = load_object_arg(args.object)
     grid = PoseGrid.default(hand, shape, positive_int("--nx", args.nx, 2), positive_int("--ny", args.ny, 2),
-                            positive_int("--nbeta", args.nbeta, 1))
+                            check_nbeta("--nbeta", args.nbeta))
     per = positive_int("--per-joint", args.per_joint, 2)
     if args.dpi < 10:
         raise UserError(f"must be at least 10, got {args.dpi}", source="--dpi")

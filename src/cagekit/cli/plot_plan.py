@@ -34,8 +34,7 @@ def register(subparsers) -> None:
     p.add_argument("--goal", metavar="X,Y", help="goal position (default: a random node with a path from the start); "
                    "write --goal=X,Y when X is negative")
     p.add_argument("--map", type=int, metavar="I", help="draw input I's energy map underneath (default: none)")
-    _run_options(p)
-    p.set_defaults(goals=None)
+    _run_options(p, goals=False)
     p.add_argument("--out", required=True, metavar="FIG.png", help="where to write the figure")
     p.add_argument("--dpi", type=int, default=120, help="resolution (default 120)")
     p.add_argument("--json", action="store_true", help="print the trial as JSON on stdout")

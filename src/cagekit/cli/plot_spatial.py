@@ -41,8 +41,9 @@ def register(subparsers) -> None:
     p.add_argument("--input", metavar="U1,U2,...",
                    help="hand input, actuator by actuator (default: each actuator at 70%% of its range)")
     p.add_argument("--orientation", type=int, default=0, metavar="K", help="slices: orientation index (default 0)")
-    p.add_argument("--out", required=True, metavar="FIG.png")
-    p.add_argument("--dpi", type=int, default=110)
+    p.add_argument("--out", required=True, metavar="FIG.png", help="where to write the figure (PNG, or another "
+                   "format matplotlib knows by its extension)")
+    p.add_argument("--dpi", type=int, default=110, help="resolution in dots per inch (default 110)")
     p.set_defaults(func=run)
 
 
@@ -85,7 +86,8 @@ def _commanded(finger, u):
 
 
 def ranking_from_json(path):
-    """The ranking chart of a ``cagekit rank spatial --json`` file (errors name the file)."""
+    """(figure, rows, preset) of a ``cagekit rank spatial --json`` file (errors name the file); the preset
+    (:func:`ranking_preset`) is in the chart's title."""
     from pathlib import Path
 
     from cagekit.errors import UserError
@@ -98,7 +100,19 @@ def ranking_from_json(path):
             raise KeyError("hands: name, actuators, M_avg")
     except (OSError, ValueError, KeyError, TypeError) as exc:
         raise UserError(f"not a 'cagekit rank spatial --json' result ({exc})", source=str(path)) from None
-    return ranking_figure(rows), rows
+    preset = ranking_preset(data)
+    return ranking_figure(rows, preset=preset), rows, preset
+
+
+def ranking_preset(data) -> str | None:
+    """The resolution preset of a ``cagekit rank spatial --json`` result: its ``preset`` (written with
+    ``--detail``) or the hands' ``settings.preset``; None when the JSON does not record it (plain ``--json``)."""
+    if isinstance(data.get("preset"), str):
+        return data["preset"]
+    found = {h["settings"].get("preset") for h in data.get("hands", ())
+             if isinstance(h, dict) and isinstance(h.get("settings"), dict)}
+    found.discard(None)
+    return ", ".join(sorted(found)) if found else None
 
 
 def hand_view(hand, solid, u, pose=None):
@@ -175,7 +189,7 @@ def run(args) -> int:
 
     check_figure_path(args.out)
     if args.view == "ranking":
-        fig, _ = ranking_from_json(args.source)
+        fig, _, _ = ranking_from_json(args.source)
     else:
         hand = _hand(args.source)
         solid = parse_solid(args.object)

@@ -23,10 +23,13 @@ from cagekit.design.store import DesignResult
 from cagekit.design.topologies import D_VALUES, P_VALUES, PHI_VALUES, TOPOLOGIES, PlanarDesign, planar_designs
 from cagekit.errors import UserError
 
-__all__ = ["PlanarConfig", "default_objects", "score_planar_batch", "load_planar_config", "check_engine_sizes"]
+__all__ = ["PlanarConfig", "default_objects", "score_planar_batch", "load_planar_config", "check_engine_sizes",
+           "PHI_TOLERANCE", "NBETA_2_MESSAGE"]
 
 
 def default_objects() -> list[str]:
+    """The study's ten objects (SPEC section 7), as spec strings: five circles and five squares whose
+    sizes (diameter, side) run from 0.15 to 0.40 of the finger length in equal steps."""
     sizes = np.linspace(0.15, 0.40, 5)
     return [f"circle:radius={s / 2:.6g}" for s in sizes] + [f"square:side={s:.6g}" for s in sizes]
 
@@ -79,6 +82,12 @@ _OPTIONS = {"topologies": "--topologies", "per_joint": "--per-joint", "asymmetri
 _P_RANGE = (0.0, 0.5)
 _PHI_RANGE = (0.0, math.pi / 2)
 _EPS = 1e-12
+#: How far outside [0, pi/2] a phi value may lie (the 3-decimal rounding of design ids, e.g. phi1.571) before
+#: it is rejected; such values are clipped into the range.
+PHI_TOLERANCE = 1e-3
+#: Why nbeta = 2 is rejected (here and by the ``--nbeta`` options).
+NBETA_2_MESSAGE = ("nbeta must be 1 or at least 3: with 2 orientations the rotation derivative is degenerate "
+                   "(the two neighbours of each orientation are the same one)")
 
 
 def _is_int(v) -> bool:
@@ -114,6 +123,9 @@ def check_engine_sizes(sizes, source: str, field: str = "engine_sizes") -> dict:
 def load_planar_config(path: str | None, **overrides) -> PlanarConfig:
     """Read a YAML sweep configuration (keys: the fields of :class:`PlanarConfig`), checking every field.
 
+    ``phi_values`` may lie up to :data:`PHI_TOLERANCE` outside [0, pi/2] (ids round them: phi1.571) and
+    are clipped into the range; ``nbeta`` must be 1 or at least 3 (:data:`NBETA_2_MESSAGE`).
+
     ``overrides`` (not None) replace the file's values; they come from the command line, so errors in
     them name the option (:data:`_OPTIONS`) instead of the file.
     """
@@ -147,6 +159,8 @@ def load_planar_config(path: str | None, **overrides) -> PlanarConfig:
             why = {"nx": " (the gradient needs two positions)", "ny": " (the gradient needs two positions)",
                    "per_joint": " (set points per joint: at least the two ends of each range)"}.get(k, "")
             fail(k, f"must be an integer >= {lo}{why}, got {data[k]!r}")
+    if data.get("nbeta") == 2:
+        fail("nbeta", NBETA_2_MESSAGE)
     if "asymmetric" in data and not isinstance(data["asymmetric"], bool):
         fail("asymmetric", f"must be true or false, got {data['asymmetric']!r}")
     if "refine_top" in data and (not _is_int(data["refine_top"]) or data["refine_top"] < 0):
@@ -170,9 +184,13 @@ def load_planar_config(path: str | None, **overrides) -> PlanarConfig:
         if not v > 0:
             fail("d_values", f"d (the distal link length) must be > 0, got {v!r}")
     for v in data.get("phi_values", ()):
-        if not _PHI_RANGE[0] - _EPS <= v <= _PHI_RANGE[1] + _EPS:
-            fail("phi_values", f"phi (the prismatic direction, rad) must be in [0, pi/2] = [0, {math.pi / 2:.6g}], "
-                               f"got {v!r}")
+        if not _PHI_RANGE[0] - PHI_TOLERANCE <= v <= _PHI_RANGE[1] + PHI_TOLERANCE:
+            fail("phi_values", f"phi (the prismatic direction, rad) must be in [0, pi/2] = [0, {math.pi / 2:.6g}] "
+                               f"(up to {PHI_TOLERANCE:g} outside, clipped), got {v!r}")
+    if "phi_values" in data:
+        # Design ids round phi to 3 decimals (pi/2 -> "phi1.571"): values that far outside the range are
+        # the rounding, and are clipped into it.
+        data["phi_values"] = tuple(min(max(float(v), _PHI_RANGE[0]), _PHI_RANGE[1]) for v in data["phi_values"])
     topologies = data.get("topologies", TOPOLOGIES)
     if any(len(t) > 1 for t in topologies):
         ps, ds = data.get("p_values", P_VALUES), data.get("d_values", D_VALUES)

@@ -188,7 +188,9 @@ area left uncovered -- the invalid poses -- reads as such.
     Z = np.ma.masked_where(~valid | ~np.isfinite(E), E)
     top = vmax if vmax is not None else (float(Z.max()) if Z.count() else 0.0)
     if top <= 0:
-        top = 1e-3 * max(field.hand.u_max, 1e-12)
+        # U* = 0 at every pose shown (e.g. the open hand): a fixed 0-1 scale, not one stretched over
+        # rounding noise (plot_field says so in its title).
+        top = 1.0
     if np.isscalar(levels):
         from matplotlib.ticker import MaxNLocator
 
@@ -203,6 +205,14 @@ area left uncovered -- the invalid poses -- reads as such.
         cb = ax.figure.colorbar(cs, cax=cax)
         cb.set_label("energy U* (torque x rad, normalised)")
     return cs
+
+
+def zero_slice(field, input_index: int, beta_index: int = 0) -> bool:
+    """True when U* is 0 (or undefined) at every valid pose of the x-y slice: :func:`draw_energy` then uses
+    a fixed 0-1 colour scale."""
+    E, valid = _slice(field, input_index, beta_index)
+    vals = E[valid & np.isfinite(E)]
+    return not (vals > 0).any()
 
 
 def draw_gradient(ax, field, input_index: int, beta_index: int = 0, *, color: str = "white",
@@ -384,7 +394,9 @@ def plot_field(ax, field, input_index: int = 0, beta_index: int | None = None, p
             sub = []
             if field.shape.rotational and len(g.beta) > 1:
                 sub.append(f"beta = {math.degrees(g.beta[beta_index]):.0f} deg")
-            if info["pose"] is not None:
+            if vmax is None and zero_slice(field, input_index, beta_index):
+                sub.append("U* = 0 at every pose (the hand does not touch the object)")
+            elif info["pose"] is not None:
                 x, y, _ = info["pose"]
                 what = {True: "settles at", False: "not held; shown at", None: "object at"}[held]
                 e = info["energy"]
@@ -394,7 +406,12 @@ def plot_field(ax, field, input_index: int = 0, beta_index: int | None = None, p
             ax.set_title(t, fontsize=10)
     if legend:
         handles, labels = legend_entries(ax, free=free)
-        ax.legend(handles, labels, loc="upper center", bbox_to_anchor=(0.5, -0.12), ncol=3, fontsize=8,
+        from matplotlib.transforms import offset_copy
+
+        # Below the tick labels and the x label, a fixed distance whatever the panel's height.
+        below = offset_copy(ax.transAxes, fig=ax.figure, y=-36, units="points")
+        ax.legend(handles, labels, loc="upper center", bbox_to_anchor=(0.5, 0.0), bbox_transform=below, ncol=3,
+                  fontsize=8,
                   frameon=False, handlelength=2.6, columnspacing=1.6)
     return info
 

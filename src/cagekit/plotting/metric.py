@@ -24,7 +24,8 @@ __all__ = ["draw_radius_map", "draw_vector_slice", "hull_section", "metric_figur
 
 PLAIN_COLOR = "#1f77b4"
 CAGE_COLOR = "#d95f02"
-AXIS_NAMES = ("dx (force along x)", "dy (force along y)", "dbeta (rotation force at the rim)")
+AXIS_NAMES = ("dx (force along x, energy / length)", "dy (force along y, energy / length)",
+              "dbeta (rotation force at the rim, energy / length)")
 
 
 def map_values(score, which: str = "cage") -> np.ndarray:
@@ -66,8 +67,8 @@ def draw_radius_map(ax, score, *, which: str = "cage", vmax: float | None = None
                                else "manipulability radius r"), fontsize=8)
         cb.ax.tick_params(labelsize=7)
     ax.set_aspect("equal")
-    ax.set_xlabel("x, along the palm", fontsize=8)
-    ax.set_ylabel("y, out of the palm", fontsize=8)
+    ax.set_xlabel("x, along the palm (normalised length)", fontsize=8)
+    ax.set_ylabel("y, out of the palm (normalised length)", fontsize=8)
     ax.tick_params(labelsize=7)
     return mesh
 

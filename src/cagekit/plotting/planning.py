@@ -135,32 +135,50 @@ def graph_figure(field, graph=None, *, components=None, distances=None, figsize=
                           markeredgecolor="0.6", label="not a node (unreachable)"))
     ax1.legend(handles=handles, loc="upper right", fontsize=8, framealpha=0.9)
     _object_scale(ax1, field, graph)
-    ax1.set_title(f"energy-gradient graph: {graph.n_nodes} nodes, {graph.n_edges} edges over "
+    kind = {"gradient": "energy-gradient graph", "settle": "settle-edge graph"}.get(graph.kind, f"{graph.kind} graph")
+    ax1.set_title(f"{kind}: {graph.n_nodes} nodes, {graph.n_edges} edges over "
                   f"{graph.n_inputs} maps\n(X = component centre; {comp.count} strongly connected components)",
                   fontsize=10)
     full = reached == max(graph.n_nodes - 1, 0)
-    # A node that cannot reach every other node sums over fewer targets, so its total is not
-    # comparable: those are drawn flat (blue) and only the others carry the colour scale.
-    vals = np.where(full, total, np.nan)
-    m2 = draw_nodes(ax2, graph, vals, cmap="magma_r")
-    fig.colorbar(m2, ax=ax2, shrink=0.85, label="summed shortest-path distance to all other nodes (edges)")
-    part = ~full
     handles2 = []
-    if part.any():
-        draw_nodes(ax2, graph, np.where(part, 1.0, np.nan), cmap="Blues", vmin=0, vmax=4)
-        handles2.append(Patch(facecolor=colormaps["Blues"](0.25), edgecolor="none",
-                              label=f"reaches only part of the graph ({int(part.sum())} nodes)"))
     if full.any():
+        # A node that cannot reach every other node sums over fewer targets, so its total is not
+        # comparable: those are drawn flat (blue) and only the others carry the colour scale.
+        vals = np.where(full, total, np.nan)
+        m2 = draw_nodes(ax2, graph, vals, cmap="magma_r", vmin=0)
+        fig.colorbar(m2, ax=ax2, shrink=0.85, label="summed shortest-path distance to all other nodes (edges)")
+        part = ~full
+        if part.any():
+            draw_nodes(ax2, graph, np.where(part, 1.0, np.nan), cmap="Blues", vmin=0, vmax=4)
+            handles2.append(Patch(facecolor=colormaps["Blues"](0.25), edgecolor="none",
+                                  label=f"reaches only part of the graph ({int(part.sum())} nodes)"))
         best = int(np.argmin(np.where(full, total, np.inf)))
         ax2.plot(*graph.positions[best], marker="o", markersize=9, markerfacecolor="none", markeredgecolor="#1f77b4",
                  markeredgewidth=2, zorder=7)
         handles2.append(Line2D([], [], linestyle="none", marker="o", markersize=9, markerfacecolor="none",
                                markeredgecolor="#1f77b4", markeredgewidth=2,
                                label=f"best connected node ({total[best]:.0f} edges in all)"))
+        title2 = (f"summed distance to all other nodes (low = well connected to far regions)\n"
+                  f"{int(full.sum())} of {graph.n_nodes} nodes reach every other node")
+    else:
+        # No node reaches every other one, so no summed distance compares: show how much of the graph
+        # each node reaches instead (cagekit.planning.analysis.summed_distances' ``reached``).
+        others = max(graph.n_nodes - 1, 1)
+        m2 = draw_nodes(ax2, graph, reached.astype(float), cmap="viridis", vmin=0, vmax=others)
+        fig.colorbar(m2, ax=ax2, shrink=0.85, label=f"other nodes reachable along edges (of {others})")
+        if graph.n_nodes:
+            best = int(np.argmax(reached))
+            ax2.plot(*graph.positions[best], marker="o", markersize=9, markerfacecolor="none",
+                     markeredgecolor="#d62728", markeredgewidth=2, zorder=7)
+            handles2.append(Line2D([], [], linestyle="none", marker="o", markersize=9, markerfacecolor="none",
+                                   markeredgecolor="#d62728", markeredgewidth=2,
+                                   label=f"reaches the most ({int(reached[best])} nodes)"))
+        med = float(np.median(reached)) if len(reached) else 0.0
+        title2 = (f"other nodes each node can reach (median {med:.0f} of {others})\n"
+                  f"no node reaches all the others, so summed distances would not compare")
     if handles2:
         ax2.legend(handles=handles2, loc="upper right", fontsize=8, framealpha=0.9)
-    ax2.set_title(f"summed distance to all other nodes (low = well connected to far regions)\n"
-                  f"{int(full.sum())} of {graph.n_nodes} nodes reach every other node", fontsize=10)
+    ax2.set_title(title2, fontsize=10)
     info = {"nodes": int(graph.n_nodes), "edges": int(graph.n_edges),
             "largest_components": [{"size": int(comp.sizes[k]), "mean_x": float(comp.mean_x[k]),
                                     "mean_y": float(comp.mean_y[k])} for k in range(min(3, comp.count))]}
@@ -187,7 +205,7 @@ def plan_figure(field, trial, planner, *, figsize=(14.5, 7.0), dpi=120, input_ma
     gs = fig.add_gridspec(2, 2, width_ratios=[2.1, 1.0])
     ax = fig.add_subplot(gs[:, 0])
     axa = fig.add_subplot(gs[0, 1])
-    axd = fig.add_subplot(gs[1, 1], sharex=axa)
+    axd = fig.add_subplot(gs[1, 1])
     _frame(ax, field, graph)
     if input_map is not None:
         from cagekit.plotting.field import draw_energy
@@ -215,7 +233,7 @@ def plan_figure(field, trial, planner, *, figsize=(14.5, 7.0), dpi=120, input_ma
     ax.scatter(traj[1:, 0], traj[1:, 1], s=16, c=[cmap(k / n) for k in range(len(steps))], edgecolors="black",
                linewidths=0.5, zorder=7)
     span = float(min(graph.x[-1] - graph.x[0], graph.y[-1] - graph.y[0]))
-    alen = 0.06 * span
+    alen = 0.12 * span   # direction arrows: unit directions drawn at a visible length
     for k, s in enumerate(steps):
         p = s.plan
         if p.waypoint is not None:
@@ -270,6 +288,7 @@ def plan_figure(field, trial, planner, *, figsize=(14.5, 7.0), dpi=120, input_ma
     ks = np.arange(1, len(steps) + 1)
     ang = np.degrees([s.plan.angle for s in steps]) if steps else np.zeros(0)
     dist = [math.hypot(*(s.before - trial.goal)) for s in steps] + [math.hypot(*(trial.final - trial.goal))]
+    axa.set_xlim(0.4, max(len(steps), 1) + 0.6)   # steps start at 1: no empty slot at step 0
     axa.bar(ks, ang, color=[cmap(k / n) for k in range(len(steps))], edgecolor="black", linewidth=0.4)
     axa.set_ylabel("angle: force vs desired (deg)")
     axa.set_ylim(0, max(30.0, float(np.max(ang)) * 1.1 if len(ang) else 30.0))
@@ -282,8 +301,9 @@ def plan_figure(field, trial, planner, *, figsize=(14.5, 7.0), dpi=120, input_ma
     from matplotlib.ticker import MaxNLocator
 
     axd.xaxis.set_major_locator(MaxNLocator(integer=True))
+    axa.xaxis.set_major_locator(MaxNLocator(integer=True))
     axd.set_xlabel("step")
-    axd.set_ylabel("distance to goal (true)")
+    axd.set_ylabel("distance to goal (true, normalised length)")
     axd.grid(True, alpha=0.3)
     axd.set_ylim(bottom=0)
     return fig

@@ -87,6 +87,11 @@ def hand_figure(hand, solid, pose, commanded, displaced, *, title="", views=((22
         draw_hand(ax, hand, displaced, color="tab:blue", label="displaced")
         _equal_3d(ax, allp)
         ax.view_init(elev=elev, azim=azim)
+        if elev >= 80:
+            # Top view: the z axis points at the viewer, its tick labels would pile up into a blob.
+            ax.set_zticks([])
+            ax.set_zlabel("")
+            ax.set_title("top view (looking down z)", fontsize=9)
         if i == 0:
             ax.legend(loc="upper left", fontsize=8)
     sup = title or f"{hand.name}: {solid.spec}"
@@ -124,7 +129,8 @@ def slices_figure(field, input_index, *, orientation: int = 0, vmax=None, title=
                        extent=(ws.x[0] - dx, ws.x[-1] + dx, ws.y[0] - dy, ws.y[-1] + dy), vmin=0,
                        vmax=max(vmax, 1e-12))
         bad = ~defined[:, :, iz, orientation]
-        ax.plot(X[bad], Y[bad], "x", color="0.5", ms=5)
+        ax.plot(X[bad], Y[bad], "x", color="0.5", ms=5,
+                label="invalid pose: the object overlaps the palm or an open finger (no energy)")
         ax.set_title(f"z = {ws.z[iz]:.2f}", fontsize=9)
         ax.set_xlabel("x")
         if iz == 0:
@@ -139,13 +145,22 @@ def slices_figure(field, input_index, *, orientation: int = 0, vmax=None, title=
         ax.set_ylabel("U*")
         ax.set_title("rotations at the centre", fontsize=9)
         ax.legend(fontsize=7)
+    if (~defined[..., orientation]).any():
+        from matplotlib.lines import Line2D
+
+        fig.legend(handles=[Line2D([], [], linestyle="none", marker="x", color="0.5", ms=5)],
+                   labels=["invalid pose: the object overlaps the palm or an open finger (no energy)"],
+                   loc="outside lower center", fontsize=8, frameon=False)
     fig.suptitle(title or f"{field.hand.name}, {field.solid.spec}: energy slices, input {list(map(int, idx))}")
     return fig
 
 
-def ranking_figure(results, *, title="Spatial hands: 6-D manipulability M_avg"):
+def ranking_figure(results, *, title=None, preset=None):
     """Two bar charts: hands sorted by actuator count, and ranked by M_avg (best first).  ``results`` are
-    dicts with name, actuators, M_avg and optionally underactuated."""
+    dicts with name, actuators, M_avg and optionally underactuated; ``preset`` (the resolution preset of the
+    ranking, or None when unknown) goes into the default title."""
+    if title is None:
+        title = "Spatial hands: 6-D manipulability M_avg, " + (f"preset {preset}" if preset else "preset not recorded")
     plt = _mpl()
     from matplotlib.patches import Patch
 
@@ -173,6 +188,6 @@ def ranking_figure(results, *, title="Spatial hands: 6-D manipulability M_avg"):
 
 def save(fig, path, dpi=120):
     plt = _mpl()
-    fig.savefig(path, dpi=dpi)
+    fig.savefig(path, dpi=dpi, bbox_inches="tight", pad_inches=0.12)  # no label cut at the edges
     plt.close(fig)
     return path

@@ -69,10 +69,14 @@ def planar_design_space(rows: list[dict], config: dict, path=None):
         trows = [r for r in rows if r["params"].get("topology") == t]
         img, sub_r, sub_c, nd = _layout(trows, t, config["p_values"], config["d_values"], config["phi_values"])
         axs = sf.subplots(1, 3, gridspec_kw={"width_ratios": [1, 1, 0.8]})
-        for ax, key, vm, title in ((axs[0], "H", vmax, "H (caging)"), (axs[1], "H_free", vmax_f, "no caging")):
+        for ax, key, vm, title, cl in ((axs[0], "H", vmax, "H (caging)", "H (caging manipulability)"),
+                                       (axs[1], "H_free", vmax_f, "no caging", "H without caging")):
             m = ax.imshow(img[key], origin="lower", cmap="viridis", vmin=0, vmax=vm, aspect="auto",
                           extent=(0, nd, 0, len(config["p_values"])), interpolation="nearest")
-            sf.colorbar(m, ax=ax, shrink=0.85, pad=0.02).ax.tick_params(labelsize=6)
+            cb = sf.colorbar(m, ax=ax, shrink=0.85, pad=0.02)
+            cb.ax.tick_params(labelsize=6)
+            cb.set_label(cl, fontsize=6)
+            ax.set_ylabel("p (half palm)", fontsize=7)
             ax.set_xticks(np.arange(nd) + 0.5)
             ax.set_xticklabels([f"{v:.2f}" for v in config["d_values"][:nd]] if nd > 1 else ["-"], fontsize=6)
             ax.set_yticks(np.arange(len(config["p_values"])) + 0.5)

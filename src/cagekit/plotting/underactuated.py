@@ -27,7 +27,7 @@ def _figure(w: float, h: float):
 
 def _save(fig, path, dpi: int):
     if path is not None:
-        fig.savefig(path, dpi=dpi)
+        fig.savefig(path, dpi=dpi, bbox_inches="tight", pad_inches=0.12)  # no label cut at the edges
     return fig
 
 
@@ -155,7 +155,8 @@ def plot_cage_space(design, radius: float, *, n: int = 91, grid=None, path=None,
     args = (p["l_p"], p["l_d"], p["r_p"], p["r_d"], p["k_p"], p["k_d"], p["p_w"])
     cc = caging_configurations(*args, radius=radius, n=n)
     cs = contact_space(*args, radius=radius, grid=grid)
-    fig = _figure(11.0, 4.8)
+    fig = _figure(11.8, 5.2)
+    fig.get_layout_engine().set(w_pad=0.12, wspace=0.12, h_pad=0.1)  # colour bar label clear of the right panel
     a1, a2 = fig.subplots(1, 2)
     th = np.degrees(cc.theta)
     a1.imshow(cc.caged.T, origin="lower", extent=(th[0], th[-1], th[0], th[-1]), cmap=ListedColormap(["white",
@@ -171,7 +172,11 @@ def plot_cage_space(design, radius: float, *, n: int = 91, grid=None, path=None,
     a1.set_xlabel("theta_R (deg)")
     a1.set_ylabel("theta_L (deg)")
     a1.set_title("free-swing configurations: caging (shaded, outlined),\nobject-contact space (dots)", fontsize=9)
-    a1.legend(loc="upper left", fontsize=7, markerscale=2)
+    leg = a1.legend(loc="upper left", fontsize=7, markerscale=2)
+    for h in leg.legend_handles:   # the pale end of magma_r is nearly invisible on white without an edge
+        if hasattr(h, "set_edgecolor"):
+            h.set_edgecolor("0.2")
+            h.set_linewidth(0.6)
     # Starting positions.
     score = np.where(cs.caged, 1.0 - cs.c_q, np.nan)
     a2.scatter(cs.centre[~cs.caged, 0], cs.centre[~cs.caged, 1], s=3, color="0.85", zorder=1)
