@@ -11,8 +11,8 @@ w_q,theta = -grad_q U*(theta, q) (:attr:`EnergyField.finger_gradients`, summed o
   *pair* of finger configurations, so the pairs are visited, but not all of them: where the hand inputs
   are every pair of finger set points, the set points that give a finger the same state at q (equal force
   and displaced configuration) are merged, and of a zero-force set point's pairs only the strongest is
-  kept (exact: the same hull; 1.2x / 1.6x / 2.5x faster at 4 / 7 / 13 set points per joint,
-  ``benchmarks/bench_cage_merge.py``).  The compiled kernel computes the scaled sets for a chunk of
+  kept (exact: the same hull; 1.15x / 1.6x / 1.9x faster at 4 / 7 / 13 set points per joint,
+  ``benchmarks/bench_cage_merge.py``, ``docs/bench_cage_merge.json``).  The compiled kernel computes the scaled sets for a chunk of
   poses at a time (poses in parallel; at most ``CHUNK_BYTES`` = 32 MiB,
   (n_inputs + 1) * d * 8 bytes per pose: 0.24 MB for 10^4 inputs in 3-D), never an n_inputs x n_poses
   array.  Its cost is one cage-strength evaluation per evaluated pair and pose (tens of ns each: per-finger
