@@ -59,8 +59,8 @@ def register(subparsers) -> None:
                         "the grasp polygon")
     p.add_argument("--preset", choices=("test", "fast", "standard", "fine"), default=None,
                    help="spatial hands only: the resolution preset of 'cagekit rank spatial' (default standard: "
-                        "about 2 minutes per object for a hand like model_b on two cores; fast: about 15 s, "
-                        "quicker; test: seconds; fine: finer)")
+                        "about 40 s per object for model_b on two cores, over 2 min for the Allegro; fast: about "
+                        "10 s for model_b; test: seconds; fine: finer and slower)")
     p.add_argument("--quiet", action="store_true", help="spatial hands: no progress bar on stderr")
     p.add_argument("--json", action="store_true",
                    help="print one JSON object instead of a table: {H, M_avg, U_max, objects: [{object (the SPEC as "
