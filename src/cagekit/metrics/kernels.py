@@ -829,6 +829,27 @@ def finger_states(G, P, q, reps, zeros):
     return nr, nz
 
 
+@nb.njit(cache=True)
+def _strongest_of_blocks(s, start, nrep, nzero, G, reps, q, out, m):
+    """Append max_i s[start + r * nzero + i] * G[reps[r], q] for each class r (when positive) to out from
+    row m: the strongest pair of the other finger's zero-force set points with each class.  Returns
+    (m, whether some pair has zero strength, i.e. gives the origin)."""
+    zero = False
+    for r in range(nrep):
+        best = 0.0
+        for i in range(nzero):
+            v = s[start + r * nzero + i]
+            if v > best:
+                best = v
+            if v <= 0.0:
+                zero = True
+        if best > 0.0:
+            for c in range(G.shape[2]):
+                out[m, c] = best * G[reps[r], q, c]
+            m += 1
+    return m, zero
+
+
 @nb.njit(cache=True, parallel=True)
 def cage_points_product_kernel(GA, GB, PA, PB, poses, q0, diameter, contain, tol, out, counts):
     """:func:`cage_points_kernel` for a hand whose inputs are every pair of the fingers' set points,
@@ -893,31 +914,9 @@ def cage_points_product_kernel(GA, GB, PA, PB, poses, q0, diameter, contain, tol
                 m += 1
             else:
                 zero = True
-        for j in range(nrB):
-            best = 0.0
-            for i in range(nzA):
-                v = s[n1 + j * nzA + i]
-                if v > best:
-                    best = v
-                if v <= 0.0:
-                    zero = True
-            if best > 0.0:
-                for c in range(d):
-                    out[k, 0, m, c] = best * GB[repB[j], q, c]
-                m += 1
-        for i in range(nrA):
-            best = 0.0
-            for j in range(nzB):
-                v = s[n1 + n2 + i * nzB + j]
-                if v > best:
-                    best = v
-                if v <= 0.0:
-                    zero = True
-            if best > 0.0:
-                for c in range(d):
-                    out[k, 0, m, c] = best * GA[repA[i], q, c]
-                m += 1
-        if zero:
+        m, zb = _strongest_of_blocks(s, n1, nrB, nzA, GB, repB, q, out[k, 0], m)
+        m, za = _strongest_of_blocks(s, n1 + n2, nrA, nzB, GA, repA, q, out[k, 0], m)
+        if zero or zb or za:
             for c in range(d):
                 out[k, 0, m, c] = 0.0
             m += 1
