@@ -15,3 +15,8 @@ ENERGY_EPS = 1e-9
 #: (99th percentile / maximum over random pose and set-point pairs; see tests/energy).
 FAST_TOL_P99 = 0.005
 FAST_TOL_MAX = 0.02
+
+#: Why 2 orientations of a rotating object are refused (pose grids, sweep configs, ``--nbeta``): beta is
+#: periodic, so both neighbours of each orientation are the other one and the rotation derivative is 0.
+NBETA_MESSAGE = ("nbeta must be 1 or at least 3 (with 2 orientations the rotation derivative is the difference "
+                 "of one neighbour with itself)")

@@ -70,11 +70,11 @@ def positive_int(option: str, value: int, minimum: int = 1) -> int:
 
 def check_nbeta(option: str, value: int) -> int:
     """``--nbeta``: 1 or at least 3 (with 2 orientations the rotation derivative is degenerate)."""
-    from cagekit.design.planar import NBETA_2_MESSAGE
+    from cagekit.constants import NBETA_MESSAGE
 
     positive_int(option, value, 1)
     if value == 2:
-        raise UserError(NBETA_2_MESSAGE, source=option)
+        raise UserError(NBETA_MESSAGE, source=option)
     return value
 
 

@@ -21,10 +21,11 @@ import numpy as np
 from cagekit.design.refine import DEFAULT_LEVELS, DEFAULT_TOP, check_levels, per_joint_for, refine_config
 from cagekit.design.store import DesignResult
 from cagekit.design.topologies import D_VALUES, P_VALUES, PHI_VALUES, TOPOLOGIES, PlanarDesign, planar_designs
+from cagekit.constants import NBETA_MESSAGE
 from cagekit.errors import UserError
 
 __all__ = ["PlanarConfig", "default_objects", "score_planar_batch", "load_planar_config", "check_engine_sizes",
-           "PHI_TOLERANCE", "NBETA_2_MESSAGE"]
+           "PHI_TOLERANCE"]
 
 
 def default_objects() -> list[str]:
@@ -85,9 +86,6 @@ _EPS = 1e-12
 #: How far outside [0, pi/2] a phi value may lie (the 3-decimal rounding of design ids, e.g. phi1.571) before
 #: it is rejected; such values are clipped into the range.
 PHI_TOLERANCE = 1e-3
-#: Why nbeta = 2 is rejected (here and by the ``--nbeta`` options).
-NBETA_2_MESSAGE = ("nbeta must be 1 or at least 3: with 2 orientations the rotation derivative is degenerate "
-                   "(the two neighbours of each orientation are the same one)")
 
 
 def _is_int(v) -> bool:
@@ -124,7 +122,7 @@ def load_planar_config(path: str | None, **overrides) -> PlanarConfig:
     """Read a YAML sweep configuration (keys: the fields of :class:`PlanarConfig`), checking every field.
 
     ``phi_values`` may lie up to :data:`PHI_TOLERANCE` outside [0, pi/2] (ids round them: phi1.571) and
-    are clipped into the range; ``nbeta`` must be 1 or at least 3 (:data:`NBETA_2_MESSAGE`).
+    are clipped into the range; ``nbeta`` must be 1 or at least 3 (:data:`cagekit.constants.NBETA_MESSAGE`).
 
     ``overrides`` (not None) replace the file's values; they come from the command line, so errors in
     them name the option (:data:`_OPTIONS`) instead of the file.
@@ -160,7 +158,7 @@ def load_planar_config(path: str | None, **overrides) -> PlanarConfig:
                    "per_joint": " (set points per joint: at least the two ends of each range)"}.get(k, "")
             fail(k, f"must be an integer >= {lo}{why}, got {data[k]!r}")
     if data.get("nbeta") == 2:
-        fail("nbeta", NBETA_2_MESSAGE)
+        fail("nbeta", NBETA_MESSAGE)
     if "asymmetric" in data and not isinstance(data["asymmetric"], bool):
         fail("asymmetric", f"must be true or false, got {data['asymmetric']!r}")
     if "refine_top" in data and (not _is_int(data["refine_top"]) or data["refine_top"] < 0):

@@ -20,7 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
-from cagekit.constants import ENERGY_EPS
+from cagekit.constants import ENERGY_EPS, NBETA_MESSAGE
 from cagekit.errors import UserError
 from cagekit.geometry.distance import shape_min_y
 from cagekit.geometry.shapes import Shape, parse_object
@@ -28,8 +28,6 @@ from cagekit.kinematics.model import Hand
 
 __all__ = ["PoseGrid", "EnergyField", "compute_field", "setpoint_grid", "finger_setpoint_grid", "load_field"]
 
-NBETA_MESSAGE = ("nbeta must be 1 or at least 3 (with 2 orientations the rotation derivative is the difference "
-                 "of one neighbour with itself)")
 
 
 def check_nbeta(shape: Shape, nbeta: int, source: str = "nbeta") -> None:
