@@ -68,6 +68,15 @@ def _hand_refs(names):
         return [f"spatial:{n}" for n in builtin_spatial_hands()]
     out = []
     for n in names:
+        if n.startswith("builtin:"):  # the planar hands' prefix
+            from cagekit.errors import UserError
+
+            name = n.split(":", 1)[1]
+            same = (f"; spatial:{name} is the spatial model of the same hand" if name in builtin_spatial_hands()
+                    else "")
+            raise UserError(f"{n} is a planar hand (builtin:NAME names the planar hands); rank spatial takes "
+                            f"spatial hands: NAME or spatial:NAME, one of {', '.join(builtin_spatial_hands())}, "
+                            f"or a spatial hand file{same}", source="--hands")
         if n.startswith("spatial:") or n.endswith((".yaml", ".yml")):
             out.append(n)
         else:

@@ -196,7 +196,7 @@ def egg(r1: float, r2: float, offset: float, *, source: str | None = None) -> Sh
     r1 = _positive("r1", r1, source)
     r2 = _positive("r2", r2, source)
     if not (isinstance(offset, (int, float)) and math.isfinite(offset) and offset >= 0):
-        raise UserError(f"offset must be a finite number >= 0, got {offset!r}", source=source, field="offset")
+        raise UserError(f"must be a finite number >= 0, got {offset!r}", source=source, field="offset")
     spec = f"egg:r1={_fmt(r1)},r2={_fmt(r2)},offset={_fmt(offset)}"
     d = float(offset)
     c1 = np.array([-d / 2, 0.0])
@@ -333,9 +333,9 @@ def parse_object(spec: str | Shape, *, source: str = "--object") -> Shape:
         try:
             params[k] = float(v)
         except ValueError:
-            raise UserError(f"{k} must be a number, got {v!r}", source=source, field=k) from None
+            raise UserError(f"must be a number, got {v!r}", source=source, field=k) from None
         if not math.isfinite(params[k]):
-            raise UserError(f"{k} must be finite, got {v!r}", source=source, field=k)
+            raise UserError(f"must be a finite number (no NaN or inf), got {v!r}", source=source, field=k)
     missing = [n for n in names if n not in params]
     if missing:
         raise UserError(f"{kind} needs {', '.join(names)}; missing {', '.join(missing)}", source=source)

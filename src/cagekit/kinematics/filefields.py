@@ -75,6 +75,9 @@ def read_hand_yaml(ref: str, prefix: str, package: str, builtins: Callable[[], l
         text = (resources.files(package) / "hands" / f"{name}.yaml").read_text()
         return parse_yaml(text, ref)
     path = Path(ref)
+    if path.is_dir():
+        raise UserError(f"is a directory, not a {what} file (give a YAML file or {prefix}:NAME; built-ins: "
+                        f"{', '.join(builtins())})", source=ref)
     if not path.is_file():
         raise UserError(f"{what} file not found (give a YAML path or {prefix}:NAME; built-ins: "
                         f"{', '.join(builtins())})", source=ref)

@@ -89,7 +89,7 @@ def _fmt(v: float) -> str:
 
 def _positive(name, v, source):
     if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or v <= 0:
-        raise UserError(f"{name} must be a positive finite number, got {v!r}", source=source, field=name)
+        raise UserError(f"must be a positive finite number, got {v!r}", source=source, field=name)
     return float(v)
 
 
@@ -147,7 +147,7 @@ def parse_solid(spec, *, source: str = "--object") -> Solid:
         try:
             params[k] = float(v)
         except ValueError:
-            raise UserError(f"{k} must be a number, got {v!r}", source=source, field=k) from None
+            raise UserError(f"must be a number, got {v!r}", source=source, field=k) from None
     missing = [n for n in names if n not in params]
     if missing:
         raise UserError(f"{m.group(1)} needs {', '.join(names)}; missing {', '.join(missing)}", source=source)
