@@ -12,7 +12,7 @@ def test_plot_underactuated(tmp_path, capsys, what):
     assert main(["plot", "underactuated", what, "builtin:t42", "--out", str(out)]) == 0
     img = mpimg.imread(out)
     assert img.ndim == 3 and img.shape[0] > 200 and img.shape[1] > 200
-    assert capsys.readouterr().out.strip() == str(out)
+    assert capsys.readouterr().out.strip() == f"wrote {out}"
 
 
 def test_cage_needs_a_tendon_hand(tmp_path, capsys):

@@ -127,8 +127,10 @@ def test_plots_from_results(experiment, tmp_path, capsys):
     res.write_text(json.dumps(experiment.to_dict()))
     for kind in ("agreement", "trajectories"):
         fig = tmp_path / f"{kind}.png"
-        rc, _, err = run_cli(capsys, "plot", "validate", str(res), "--kind", kind, "--trial", "0", "--out", str(fig))
+        rc, out, err = run_cli(capsys, "plot", "validate", str(res), "--kind", kind, "--trial", "0", "--out",
+                               str(fig))
         assert rc == 0, err
+        assert out.strip() == f"wrote {fig}"  # as every plot command (was a bare file name)
         assert_png(fig)
 
 

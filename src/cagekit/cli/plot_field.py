@@ -165,11 +165,11 @@ def _held(field, i, info, held_mask):
 def run(args) -> int:
     import numpy as np
 
+    from cagekit.cli._figures import check_dpi
     from cagekit.errors import UserError
-    from cagekit.plotting.field import held_mask, save_field_figure
+    from cagekit.plotting.field import FIGSIZE, held_mask, save_field_figure
 
-    if args.dpi < 10:
-        raise UserError(f"must be at least 10, got {args.dpi}", source="--dpi")
+    check_dpi(args.dpi, FIGSIZE)
     check_figure_path(args.out)
     field, i = _field_on_the_fly(args) if args.object is not None else _field_from_file(args)
     nb = len(field.grid.beta)

@@ -37,18 +37,14 @@ def register(subparsers) -> None:
 def run(args) -> int:
     from cagekit.cli.cmd_plan import _graph, load_library_arg
     from cagekit.cli.plot_field import check_figure_path
-    from cagekit.errors import UserError
-    from cagekit.plotting.planning import graph_figure
+    from cagekit.cli._figures import check_dpi, save_figure
+    from cagekit.plotting.planning import GRAPH_FIGSIZE, graph_figure
 
-    if args.dpi < 10:
-        raise UserError(f"must be at least 10, got {args.dpi}", source="--dpi")
+    check_dpi(args.dpi, GRAPH_FIGSIZE)
     check_figure_path(args.out)
     field = load_library_arg(args.library)
     fig, info = graph_figure(field, _graph(field, args), dpi=args.dpi)
-    try:
-        fig.savefig(args.out, bbox_inches="tight", pad_inches=0.12)
-    except OSError as exc:
-        raise UserError(f"cannot write the figure: {exc.strerror or exc}", source=str(args.out)) from None
+    save_figure(fig, args.out)
     if args.json:
         print(json.dumps({"out": str(args.out), **info}))
     else:

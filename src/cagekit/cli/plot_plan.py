@@ -69,10 +69,10 @@ def run(args) -> int:
     from cagekit.planning.loop import default_eta, run_closed_loop
     from cagekit.planning.plant import make_plant
     from cagekit.planning.planner import Planner
-    from cagekit.plotting.planning import plan_figure
+    from cagekit.cli._figures import check_dpi, save_figure
+    from cagekit.plotting.planning import PLAN_FIGSIZE, plan_figure
 
-    if args.dpi < 10:
-        raise UserError(f"must be at least 10, got {args.dpi}", source="--dpi")
+    check_dpi(args.dpi, PLAN_FIGSIZE)
     check_figure_path(args.out)
     field = load_library_arg(args.library)
     opts = _check_run_args(args, field)
@@ -89,10 +89,7 @@ def run(args) -> int:
                        **opts)
     trial = run_closed_loop(planner, plant, start, goal, eta=eta, max_iter=args.max_iter)
     fig = plan_figure(field, trial, planner, dpi=args.dpi, input_map=args.map)
-    try:
-        fig.savefig(args.out, bbox_inches="tight", pad_inches=0.12)
-    except OSError as exc:
-        raise UserError(f"cannot write the figure: {exc.strerror or exc}", source=str(args.out)) from None
+    save_figure(fig, args.out)
     if args.json:
         print(json.dumps({
             "out": str(args.out), "start": [float(v) for v in trial.start], "goal": [float(v) for v in trial.goal],

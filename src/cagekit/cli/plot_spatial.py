@@ -16,6 +16,10 @@ import argparse
 import json
 
 
+#: Figure sizes (inches) of the views, for the --dpi bound (the slices of a 3-height workspace).
+FIGSIZES = {"hand": (10.4, 5.2), "slices": (14.0, 3.6), "ranking": (12.0, 4.6)}
+
+
 def register(subparsers) -> None:
     p = subparsers.add_parser(
         "spatial",
@@ -182,11 +186,11 @@ def run(args) -> int:
     import numpy as np
 
     from cagekit.cli._args import parse_floats
+    from cagekit.cli._figures import check_dpi, save_figure
     from cagekit.cli.plot_field import check_figure_path
-    from cagekit.errors import UserError
-    from cagekit.plotting.spatial import save
     from cagekit.spatial.objects import parse_solid
 
+    check_dpi(args.dpi, FIGSIZES[args.view])
     check_figure_path(args.out)
     if args.view == "ranking":
         fig, _, _ = ranking_from_json(args.source)
@@ -202,9 +206,11 @@ def run(args) -> int:
             fig = hand_view(hand, solid, u, pose)
         else:
             fig = energy_slices(hand, solid, u, args.orientation)
+    import matplotlib.pyplot as plt
+
     try:
-        save(fig, args.out, dpi=args.dpi)
-    except OSError as exc:
-        raise UserError(f"cannot write the figure: {exc.strerror or exc}", source=args.out) from None
+        save_figure(fig, args.out, dpi=args.dpi)
+    finally:
+        plt.close(fig)
     print(f"wrote {args.out}")
     return 0

@@ -35,5 +35,5 @@ def run(args) -> int:
     else:
         raise UserError(f"cannot plot sweeps of kind {kind!r} (planar and passive are supported)",
                         source=args.results)
-    print(args.out)
+    print(f"wrote {args.out}")
     return 0

@@ -64,7 +64,7 @@ def run(args) -> int:
 
         shape = parse_object(args.object) if args.object else None
         up.plot_closing_study(closing_study(design, shape), path=out)
-    print(out)
+    print(f"wrote {out}")
     return 0
 
 

@@ -48,9 +48,12 @@ def register(subparsers) -> None:
 def run(args) -> int:
     import os
 
+    from cagekit.cli._figures import check_dpi, save_figure
     from cagekit.errors import UserError
     from cagekit.plotting.sim import agreement_figure, frame_figure, load_results, trajectory_figure
 
+    # The smallest figure of each kind (trajectories grow with the panels; save_figure checks the actual size).
+    check_dpi(args.dpi, {"agreement": (13.5, 4.8), "trajectories": (6.4, 5.9), "frame": (12.6, 3.6)}[args.kind])
     results = [load_results(r) for r in args.results]
     trials = None
     if args.trial:
@@ -84,9 +87,6 @@ def run(args) -> int:
         if not os.environ.get("DISPLAY"):
             os.environ.setdefault("MUJOCO_GL", "egl")  # before mujoco is imported
         fig = frame_figure(res, trial, mu, dpi=args.dpi)
-    try:
-        fig.savefig(args.out, bbox_inches="tight", pad_inches=0.1)
-    except OSError as exc:
-        raise UserError(f"cannot write the figure: {exc.strerror or exc}", source=str(args.out)) from None
-    print(args.out)
+    save_figure(fig, args.out, pad_inches=0.1)
+    print(f"wrote {args.out}")
     return 0

@@ -27,6 +27,9 @@ __all__ = ["Settled", "settle", "escape_level", "held_mask", "settle_pose", "inp
 
 INVALID_COLOR = "0.88"
 
+#: Size (inches) of :func:`field_figure` (``cagekit plot field``).
+FIGSIZE = (7.6, 5.6)
+
 #: Energies within this fraction of U_max of the minimum count as tied minima.
 TIE_TOL = 1e-6
 
@@ -442,7 +445,7 @@ def share_limits(axes) -> None:
 
 
 def field_figure(field, input_index: int = 0, beta_index: int | None = None, pose_index=None, *,
-                 vmax: float | None = None, figsize=(7.6, 5.6), dpi: int = 120, **kw):
+                 vmax: float | None = None, figsize=FIGSIZE, dpi: int = 120, **kw):
     """A :class:`matplotlib.figure.Figure` with one :func:`plot_field` panel; returns (fig, info)."""
     from matplotlib.figure import Figure
 

@@ -96,7 +96,12 @@ def _object_scale(ax, field, graph, corner="upper left"):
     ax.text(cx, cy, "object", ha="center", va="center", fontsize=7, color="0.35", zorder=6)
 
 
-def graph_figure(field, graph=None, *, components=None, distances=None, figsize=(13.5, 5.6), dpi=120):
+#: Sizes (inches) of :func:`graph_figure` and :func:`plan_figure`.
+GRAPH_FIGSIZE = (13.5, 5.6)
+PLAN_FIGSIZE = (14.5, 7.0)
+
+
+def graph_figure(field, graph=None, *, components=None, distances=None, figsize=GRAPH_FIGSIZE, dpi=120):
     """Two panels: nodes by degree with the three largest components, and the summed-distance map.
 
     Returns
@@ -185,7 +190,7 @@ def graph_figure(field, graph=None, *, components=None, distances=None, figsize=
     return fig, info
 
 
-def plan_figure(field, trial, planner, *, figsize=(14.5, 7.0), dpi=120, input_map: int | None = None):
+def plan_figure(field, trial, planner, *, figsize=PLAN_FIGSIZE, dpi=120, input_map: int | None = None):
     """One closed-loop trial over the graph.
 
     Left: the graph nodes (light), the first plan (thick; settle edges: the positions the plan
