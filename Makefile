@@ -4,7 +4,7 @@ PYTHON ?= $(shell command -v python3.11 || command -v python3)
 VENV   := .venv
 STAMP  := $(VENV)/.installed
 
-.PHONY: demo test bench install clean
+.PHONY: demo test docs dist wheel-check bench install clean
 
 $(STAMP): pyproject.toml
 	test -x $(VENV)/bin/python || $(PYTHON) -m venv $(VENV)
@@ -22,8 +22,35 @@ test: $(STAMP)
 	MPLBACKEND=Agg $(VENV)/bin/python -m pytest; rc=$$?; \
 	if [ $$rc -eq 5 ]; then echo "pytest: no tests collected"; rc=0; fi; exit $$rc
 
+# The documentation site (mkdocs.yml; output in ./site). --strict: any warning (a broken link, a
+# docstring the API reference cannot parse) fails the build.
+docs: $(STAMP)
+	$(VENV)/bin/mkdocs build --strict --clean --site-dir site
+
+# Wheel and sdist in ./dist, checked by twine.
+dist: $(STAMP)
+	rm -rf dist
+	$(VENV)/bin/python -m build --outdir dist .
+	$(VENV)/bin/twine check --strict dist/*
+
+# Install the wheel alone in a fresh virtual environment (dependencies from PyPI, pip's cache reused)
+# and run the command and an import from outside the source tree.
+WHEEL_VENV := build/wheel-venv
+wheel-check: dist
+	rm -rf $(WHEEL_VENV)
+	$(PYTHON) -m venv $(WHEEL_VENV)
+	$(WHEEL_VENV)/bin/python -m pip install --quiet dist/cagekit-*.whl
+	cd /tmp && $(CURDIR)/$(WHEEL_VENV)/bin/cagekit --help > /dev/null
+	cd /tmp && $(CURDIR)/$(WHEEL_VENV)/bin/cagekit --version
+	cd /tmp && $(CURDIR)/$(WHEEL_VENV)/bin/python -c "import cagekit, importlib.resources as r; \
+	from cagekit.spatial import load_spatial_hand; \
+	assert r.files('cagekit').joinpath('py.typed').is_file(); \
+	assert cagekit.__file__.startswith('$(CURDIR)/$(WHEEL_VENV)/'), cagekit.__file__; \
+	h = cagekit.load_hand('builtin:t42f'); s = load_spatial_hand('spatial:allegro'); \
+	print('wheel OK: cagekit', cagekit.__version__, 'from', cagekit.__file__)"
+
 bench: $(STAMP)
 	$(VENV)/bin/python benchmarks/bench_engine.py
 
 clean:
-	rm -rf $(VENV) cagekit-out .pytest_cache
+	rm -rf $(VENV) cagekit-out .pytest_cache site dist build
