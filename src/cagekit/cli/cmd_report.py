@@ -1,4 +1,4 @@
-"""``cagekit report``: one folder (Markdown + figures + JSON) from finished studies."""
+"""``cagekit report``: one folder (Markdown, a self-contained HTML page, figures, JSON) from finished studies."""
 
 from __future__ import annotations
 
@@ -7,9 +7,11 @@ from pathlib import Path
 
 
 def register(sub) -> None:
-    p = sub.add_parser("report", help="collect sweep results into a Markdown report with figures",
+    p = sub.add_parser("report", help="collect sweep results into a Markdown and HTML report with figures",
                        description="Write DIR/report.md with the design-space figures and summaries of the "
-                                   "given sweep databases (and DIR/summary.json for scripts).")
+                                   "given sweep databases, DIR/report.html (the same report as one self-contained "
+                                   "page: figures embedded, tables, and the run's configuration) and "
+                                   "DIR/summary.json for scripts.")
     p.add_argument("--planar", default=None, metavar="DB", help="SQLite results of `cagekit sweep planar`")
     p.add_argument("--passive", default=None, metavar="DB", help="SQLite results of `cagekit sweep passive`")
     p.add_argument("--spatial", default=None, metavar="RANK.json",
@@ -39,6 +41,8 @@ def run(args) -> int:
     out.mkdir(parents=True, exist_ok=True)
     lines = ["# cagekit report", ""]
     summary: dict = {}
+    config: dict = {"inputs": {k: v for k, v in (("--planar", args.planar), ("--passive", args.passive),
+                                                 ("--spatial", args.spatial), ("--out", args.out)) if v}}
     if args.planar:
         meta, rows = planar
         rmeta, refined = read_store(args.planar, "refine")
@@ -46,6 +50,9 @@ def run(args) -> int:
         s.pop("elapsed_s")
         summary["planar"] = s
         planar_design_space(rows, meta["config"], out / "planar_design_space.png")
+        config["planar sweep"] = _store_config(meta)
+        if refined:
+            config["planar refinement stage"] = _store_config(rmeta)
         lines += ["## Planar design space", "", f"{s['designs']} designs from `{args.planar}`.", "",
                   "![planar design space](planar_design_space.png)", ""]
         if refined:
@@ -66,6 +73,7 @@ def run(args) -> int:
         s.pop("elapsed_s")
         summary["passive"] = s
         passive_design_space(rows, meta["config"], out / "passive_design_space.png")
+        config["passive sweep"] = _store_config(meta)
         b = s["best"]
         lines += ["## Passive caging design space", "", f"{s['designs']} designs from `{args.passive}`; best c_T = "
                   f"{b['c_T']:.5g} at " + ", ".join(f"{k} = {b[k]:.4g}" for k in ("r_p", "r_d", "k_p", "k_d", "l_p",
@@ -74,13 +82,26 @@ def run(args) -> int:
     if args.spatial:
         summary["spatial"], more = _spatial(args.spatial, out)
         lines += more
+        config["spatial ranking"] = {"preset": summary["spatial"]["preset"] or "not recorded",
+                                     "hands": len(summary["spatial"]["hands"]), "top": summary["spatial"]["top"]}
     (out / "report.md").write_text("\n".join(lines))
+    from cagekit.report_html import write_report_html
+
+    write_report_html(out / "report.html", lines, out, configuration=config)
     (out / "summary.json").write_text(json.dumps(summary, indent=2))
     if args.json:
         print(json.dumps(summary))
     else:
-        print(out / "report.md")
+        print(f"wrote {out / 'report.md'} and {out / 'report.html'}")
     return 0
+
+
+def _store_config(meta: dict) -> dict:
+    """The configuration of a sweep store's stage for the HTML report: its stored config, kind and version."""
+    cfg = meta.get("config")
+    cfg = dict(cfg) if isinstance(cfg, dict) else {}
+    cfg.update({k: meta[k] for k in ("kind", "version", "config_hash") if k in meta})
+    return cfg
 
 
 def _sweep(path: str, kind: str, option: str) -> tuple[dict, list[dict]]:
