@@ -7,6 +7,14 @@ class CagekitError(Exception):
     """Base class of all cagekit errors."""
 
 
+class CagekitWarning(UserWarning):
+    """Input that is allowed but probably not what was meant (e.g. two fingers on one base).
+
+    Issued with :func:`warnings.warn`; the command line prints it as one ``cagekit: warning: ...`` line
+    on stderr.
+    """
+
+
 class UserError(CagekitError, ValueError):
     """Bad input from a user: a file, a field or a value that is not allowed.
 

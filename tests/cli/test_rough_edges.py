@@ -48,3 +48,71 @@ def test_rank_spatial_with_a_planar_builtin_names_the_spatial_hands(capsys):
     from cagekit.spatial.handfile import builtin_spatial_hands
 
     assert all(n in err for n in builtin_spatial_hands()) and "spatial:t42f is the spatial model" in err
+
+
+# --- hand files -----------------------------------------------------------------------------------
+_TWO_FINGERS = """\
+name: two
+fingers:
+  - side: right
+    base: [0.2, 0.0]
+    joints: [{{type: R, length: {l1}}}, {{type: R, length: 0.4}}]
+  - side: {side}
+    base: [{x2}, 0.0]
+    joints: [{{type: R, length: {l1}}}, {{type: R, length: 0.4}}]
+"""
+
+
+def _hand_file(tmp_path, l1=0.6, side="left", x2=-0.2):
+    p = tmp_path / "hand.yaml"
+    p.write_text(_TWO_FINGERS.format(l1=l1, side=side, x2=x2))
+    return str(p)
+
+
+ENERGY = ["--object", CIRCLE, "--pose=0,0.5", "--setpoint=1,0.5,1,0.5", "--json"]
+
+
+@pytest.mark.parametrize("side,words", [("left", "base is in the hand frame for both sides"),
+                                        ("right", "the two fingers coincide")])
+def test_fingers_on_one_base_are_warned_about(capsys, tmp_path, side, words):
+    import json
+
+    rc, out, err = run_cli(capsys, "energy", _hand_file(tmp_path, side=side, x2=0.2), *ENERGY)
+    assert rc == 0 and json.loads(out)  # a warning, not an error
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("cagekit: warning: ") and words in lines[0]
+    assert "fingers[0] and fingers[1]" in lines[0]
+    if side == "left":
+        assert "base [-0.2, 0]" in lines[0]  # what was probably meant
+
+
+def test_mirrored_fingers_are_not_warned_about(capsys, tmp_path):
+    rc, _, err = run_cli(capsys, "energy", _hand_file(tmp_path), *ENERGY)
+    assert rc == 0 and "warning" not in err
+
+
+def test_the_library_warns_with_a_cagekit_warning(tmp_path):
+    from cagekit.errors import CagekitWarning
+    from cagekit.kinematics.handfile import load_hand
+
+    with pytest.warns(CagekitWarning, match="same base"):
+        load_hand(_hand_file(tmp_path, x2=0.2))
+
+
+@pytest.mark.parametrize("length", ["1e300", "1e7", "1e-9"])
+def test_absurd_link_lengths_are_refused_with_the_range(capsys, tmp_path, length):
+    rc, _, err = run_cli(capsys, "energy", _hand_file(tmp_path, l1=length), *ENERGY)
+    assert rc == 2 and len(err.strip().splitlines()) == 1
+    assert "fingers[0].joints[0].length" in err and "between 0.0001 and 1e+06" in err
+
+
+def test_link_lengths_at_the_ends_of_the_range_are_accepted(tmp_path):
+    from cagekit.kinematics.handfile import LENGTH_RANGE, load_hand
+
+    for length in LENGTH_RANGE:
+        assert load_hand(_hand_file(tmp_path, l1=length)).fingers[0].joints[0].length == length
+
+
+def test_a_huge_base_is_refused(capsys, tmp_path):
+    rc, _, err = run_cli(capsys, "energy", _hand_file(tmp_path, x2="1e300"), *ENERGY)
+    assert rc == 2 and "fingers[1].base[0]" in err

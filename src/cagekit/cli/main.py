@@ -39,6 +39,33 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+class _warnings_as_lines:
+    """Within a command, :class:`cagekit.errors.CagekitWarning` prints as one ``cagekit: warning: ...`` line
+    on stderr (each distinct warning once), instead of Python's two-line warning with a source line."""
+
+    def __enter__(self):
+        import warnings
+
+        from cagekit.errors import CagekitWarning
+
+        self._ctx = warnings.catch_warnings()
+        self._ctx.__enter__()
+        warnings.simplefilter("default", CagekitWarning)
+        previous = warnings.showwarning
+
+        def show(message, category, filename, lineno, file=None, line=None):
+            if issubclass(category, CagekitWarning):
+                print(f"cagekit: warning: {message}", file=sys.stderr)
+            else:
+                previous(message, category, filename, lineno, file, line)
+
+        warnings.showwarning = show
+        return self
+
+    def __exit__(self, *exc):
+        return self._ctx.__exit__(*exc)
+
+
 def main(argv: list[str] | None = None) -> int:
     from cagekit.errors import UserError
 
@@ -48,7 +75,8 @@ def main(argv: list[str] | None = None) -> int:
         parser.print_help()
         return 2
     try:
-        return int(args.func(args) or 0)
+        with _warnings_as_lines():
+            return int(args.func(args) or 0)
     except UserError as exc:
         print(f"cagekit: error: {exc}", file=sys.stderr)
         return 2

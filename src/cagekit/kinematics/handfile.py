@@ -5,7 +5,8 @@ Two forms are accepted::
     name: example                 # explicit fingers
     fingers:
       - side: right               # right (default) or left = mirror image about the y axis
-        base: [0.25, 0.0]         # joint 1 position in the hand frame
+        base: [0.25, 0.0]         # joint 1 position in the hand frame (for either side: a left finger
+                                  # opposite this one has base [-0.25, 0.0]; fingers on one base are warned about)
         joints:
           - {type: R, length: 0.6, range: [0.0, 3.14159265], torque: 1.0}
           - {type: R, length: 0.4, range: [0.0, 1.57079633], torque: 1.0}
@@ -15,7 +16,8 @@ Two forms are accepted::
     finger:
       joints: [...]
 
-Joint keys: ``type`` (R or P), ``length`` (> 0), ``range`` ([lo, hi], optional: defaults follow
+Joint keys: ``type`` (R or P), ``length`` (from 1e-4 to 1e6 in the hand's length unit, see
+:data:`LENGTH_RANGE`), ``range`` ([lo, hi], optional: defaults follow
 SPEC section 1: first revolute joint [0, pi], later revolute joints [0, pi/2], prismatic [l/2, l],
 proximal prismatic [0, l]), ``torque`` (> 0, default 1), ``transmission`` (> 0, default 1 for R,
 1 / pinion_radius for P), ``pinion_radius`` (P only, default 0.15) and ``angle`` (P only: phi, rad,
@@ -57,7 +59,14 @@ from cagekit.errors import UserError
 from cagekit.kinematics.filefields import check_keys, joint_range, read_hand_yaml
 from cagekit.kinematics.model import Finger, Hand, Joint
 
-__all__ = ["load_hand", "hand_from_dict", "builtin_hands"]
+__all__ = ["load_hand", "hand_from_dict", "builtin_hands", "LENGTH_RANGE"]
+
+#: Allowed link lengths (and pinion radii), in the hand's own length unit.  The engine's geometric
+#: tolerances are absolute (:data:`cagekit.constants.TOL_CONTACT`, 1e-9), so much shorter links lose
+#: accuracy (energies off by ~1 % at 1e-6, zero at 1e-9), and lengths near 1e300 overflow (squared
+#: distances become inf, the energy silently 0).  The range covers hands in normalised units (~0.5),
+#: metres (~0.06) and millimetres (~60); base coordinates may be at most ``LENGTH_RANGE[1]`` in size.
+LENGTH_RANGE = (1e-4, 1e6)
 
 _HAND_KEYS = {"kind", "name", "fingers", "finger", "palm_width", "description"}
 _FINGER_KEYS = {"side", "base", "joints", "coupling"}
@@ -111,6 +120,17 @@ def _number(value: Any, source: str, field: str, *, positive: bool = False, allo
     return v
 
 
+def _length(value: Any, source: str, field: str) -> float:
+    """A length in :data:`LENGTH_RANGE` (a UserError stating the range otherwise)."""
+    v = _number(value, source, field, positive=True, allow_zero=False)
+    lo, hi = LENGTH_RANGE
+    if not lo <= v <= hi:
+        raise UserError(f"must be between {lo:g} and {hi:g} (in the hand's length unit; the engine's tolerances "
+                        f"are absolute, so shorter links lose accuracy and far longer ones overflow), got {value!r}",
+                        source=source, field=field)
+    return v
+
+
 def _joint(d: Any, idx: int, first_rev: bool, source: str, field: str) -> Joint:
     d = check_keys(d, _JOINT_KEYS, source, field)
     jtype = d.get("type")
@@ -119,7 +139,7 @@ def _joint(d: Any, idx: int, first_rev: bool, source: str, field: str) -> Joint:
                         field=f"{field}.type")
     if "length" not in d:
         raise UserError("is required (link length > 0)", source=source, field=f"{field}.length")
-    length = _number(d["length"], source, f"{field}.length", positive=True, allow_zero=False)
+    length = _length(d["length"], source, f"{field}.length")
     torque = _number(d.get("torque", 1.0), source, f"{field}.torque", positive=True, allow_zero=False)
     if jtype == "R":
         if "angle" in d or "pinion_radius" in d:
@@ -128,8 +148,7 @@ def _joint(d: Any, idx: int, first_rev: bool, source: str, field: str) -> Joint:
         trans_default = 1.0
     else:
         default = (0.0, length) if idx == 0 else (length / 2, length)
-        r = _number(d.get("pinion_radius", DEFAULT_PINION_RADIUS), source, f"{field}.pinion_radius",
-                    positive=True, allow_zero=False)
+        r = _length(d.get("pinion_radius", DEFAULT_PINION_RADIUS), source, f"{field}.pinion_radius")
         trans_default = 1.0 / r
     trans = _number(d.get("transmission", trans_default), source, f"{field}.transmission", positive=True,
                     allow_zero=False)
@@ -150,6 +169,10 @@ def _finger(d: Any, source: str, field: str, side_default: str = "right", base_d
         raise UserError(f"must be [x, y], got {base!r}", source=source, field=f"{field}.base")
     bx = _number(base[0], source, f"{field}.base[0]")
     by = _number(base[1], source, f"{field}.base[1]")
+    for i, b in enumerate((bx, by)):
+        if abs(b) > LENGTH_RANGE[1]:
+            raise UserError(f"must be at most {LENGTH_RANGE[1]:g} in size (the hand's length unit), got {b!r}",
+                            source=source, field=f"{field}.base[{i}]")
     joints = d.get("joints")
     if not isinstance(joints, list) or not joints:
         raise UserError("must be a non-empty list of joints", source=source, field=f"{field}.joints")
@@ -230,4 +253,34 @@ def hand_from_dict(d: Any, source: str = "<dict>") -> Hand:
         if not isinstance(fl, list) or not fl:
             raise UserError("must be a non-empty list of fingers", source=source, field="fingers")
         fingers = tuple(_finger(f, source, f"fingers[{i}]") for i, f in enumerate(fl))
+        _warn_coinciding(fingers, source)
     return Hand(name, fingers, palm, source)
+
+
+def _warn_coinciding(fingers, source: str) -> None:
+    """A :class:`~cagekit.errors.CagekitWarning` for each pair of fingers on the same base point.
+
+    ``base`` is in the hand frame for both sides (``side: left`` mirrors the chain, not the base), so
+    a left finger written with the right finger's base, e.g. ``base: [0.2, 0]`` for both, sits on the
+    same pivot; with the same side and joints one finger lies exactly on the other.
+    """
+    import warnings
+
+    from cagekit.errors import CagekitWarning
+
+    scale = max(max(abs(c) for f in fingers for c in f.base), max(j.length for f in fingers for j in f.joints))
+    for i in range(len(fingers)):
+        for k in range(i + 1, len(fingers)):
+            a, b = fingers[i], fingers[k]
+            if math.hypot(a.base[0] - b.base[0], a.base[1] - b.base[1]) > 1e-9 * scale:
+                continue
+            where = f"fingers[{i}] and fingers[{k}] have the same base ({a.base[0]:g}, {a.base[1]:g})"
+            if a.side == b.side and a.joints == b.joints and a.coupling == b.coupling:
+                msg = f"{where}, side and joints: the two fingers coincide (one lies on the other)"
+            else:
+                msg = where + " (one pivot for two fingers)"
+            if a.side != b.side:
+                msg += ("; base is in the hand frame for both sides ('side: left' mirrors the chain, not the "
+                        f"base): a left finger opposite the right one has base [{-a.base[0]:g}, {a.base[1]:g}], "
+                        "or use the 'finger' + 'palm_width' shorthand")
+            warnings.warn(f"{source}: {msg}", CagekitWarning, stacklevel=2)
