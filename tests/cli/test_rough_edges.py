@@ -116,3 +116,29 @@ def test_link_lengths_at_the_ends_of_the_range_are_accepted(tmp_path):
 def test_a_huge_base_is_refused(capsys, tmp_path):
     rc, _, err = run_cli(capsys, "energy", _hand_file(tmp_path, x2="1e300"), *ENERGY)
     assert rc == 2 and "fingers[1].base[0]" in err
+
+
+# --- plan library: memory estimated up front --------------------------------------------------------
+def test_plan_library_refuses_a_library_larger_than_memory(capsys, tmp_path):
+    out = tmp_path / "lib.npz"
+    rc, _, err = run_cli(capsys, "plan", "library", T42F, "--object", CIRCLE, "--inputs", "100000", "--out",
+                         str(out), "--quiet")
+    assert rc == 2 and len(err.strip().splitlines()) == 1
+    assert "--inputs and --grid" in err and "of memory" in err and "100000 x 100000 = 1e+10 hand inputs" in err
+    assert not out.exists()
+
+
+@pytest.mark.parametrize("family,n", [("fingers", 3), ("joints", 2)])
+def test_library_memory_estimate_bounds_the_arrays_it_allocates(family, n):
+    from cagekit.cli._checks import estimate_library_bytes, library_finger_sizes
+    from cagekit.geometry.shapes import parse_object
+    from cagekit.kinematics.handfile import load_hand
+    from cagekit.planning.library import build_library, library_grid
+
+    hand, shape = load_hand(T42F), parse_object(CIRCLE)
+    lib = build_library(hand, shape, library_grid(hand, shape, 6, 4), n=n, family=family)
+    assert library_finger_sizes(hand, n, family) == [len(s) for s in lib.finger_setpoints]
+    arrays = [*lib.finger_energy, *lib.finger_displaced, *lib.finger_gradients, lib.index, lib.gradient()]
+    actual = sum(a.nbytes for a in arrays)
+    est = estimate_library_bytes(hand, 6, 4, n, family)
+    assert actual <= est <= 4 * actual

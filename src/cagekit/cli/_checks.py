@@ -14,7 +14,7 @@ from cagekit.cli._args import check_output_path
 from cagekit.errors import UserError
 
 __all__ = ["available_memory_bytes", "estimate_field_bytes", "check_field_memory", "memory_error", "check_out",
-           "check_npz"]
+           "check_npz", "library_finger_sizes", "estimate_library_bytes", "check_library_memory"]
 
 
 def available_memory_bytes() -> int | None:
@@ -77,6 +77,51 @@ def check_field_memory(hand, shape, nx: int, ny: int, nbeta: int, per_joint: int
         raise UserError(f"this grid needs about {_gib(need)} of memory ({nx} x {ny} x {nb} poses, {inputs} set "
                         f"points per finger), more than the {_gib(avail)} available: choose smaller values",
                         source=options)
+    return need
+
+
+def library_finger_sizes(hand, n: int, family: str) -> list[int]:
+    """Set points per finger of a planning library's input family (``cagekit.planning.library.input_family``),
+    counted without building them: ``n`` per finger (``fingers``) or ``n ** actuators`` (``joints``)."""
+    return [int(n) if family == "fingers" else int(n) ** int(f.n_actuators) for f in hand.fingers]
+
+
+def estimate_library_bytes(hand, nx: int, ny: int, n: int, family: str = "fingers") -> int:
+    """Bytes of the main arrays of a planning library (``cagekit plan library``), from the sizes alone.
+
+    P = nx * ny positions (one orientation), S_k set points of finger k (:func:`library_finger_sizes`),
+    N = prod S_k hand inputs.  Per finger: energies, displaced configurations and gradients, (S_k, P,
+    1 + joints + 3) float64, twice (the row-by-row field is concatenated at the end); the input index
+    (N, fingers) int64; the hand's gradient maps that the graph is built from, (N, P, 3) float64 with
+    one temporary of the same size for the sum over fingers; and the graph's per-(node, map) targets,
+    (N, P) int64.  A lower bound of the peak.
+    """
+    P = int(nx) * int(ny)
+    sizes = library_finger_sizes(hand, n, family)
+    N = 1
+    for S in sizes:
+        N *= S
+    total = P * 3 * 8 * 2
+    for f, S in zip(hand.fingers, sizes):
+        total += S * P * (1 + int(f.n_joints) + 3) * 8 * 2
+    total += N * len(sizes) * 8 + N * P * 3 * 8 * 2 + N * P * 8
+    return total
+
+
+def check_library_memory(hand, nx: int, ny: int, n: int, family: str = "fingers",
+                         options: str = "--inputs and --grid") -> int:
+    """UserError naming ``options`` when :func:`estimate_library_bytes` exceeds the available memory;
+    returns the estimate in bytes."""
+    need = estimate_library_bytes(hand, nx, ny, n, family)
+    avail = available_memory_bytes()
+    if avail is not None and need > avail:
+        sizes = library_finger_sizes(hand, n, family)
+        N = 1
+        for S in sizes:
+            N *= S
+        raise UserError(f"this library needs about {_gib(need)} of memory ({nx} x {ny} positions, "
+                        f"{' x '.join(map(str, sizes))} = {N:.3g} hand inputs), more than the {_gib(avail)} "
+                        "available: choose smaller values", source=options)
     return need
 
 

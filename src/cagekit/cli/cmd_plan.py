@@ -280,7 +280,7 @@ def _parse_grid(text: str):
 
 def run_library(args) -> int:
     from cagekit.cli._args import load_hand_arg, load_object_arg, positive_int
-    from cagekit.cli._checks import check_out
+    from cagekit.cli._checks import check_library_memory, check_out, memory_error
     from cagekit.errors import UserError
     from cagekit.planning.graph import build_graph
     from cagekit.planning.library import build_library, library_grid
@@ -293,14 +293,21 @@ def run_library(args) -> int:
     hand = load_hand_arg(args.hand)
     shape = load_object_arg(args.object)
     grid = library_grid(hand, shape, nx, ny, bounds)
+    check_library_memory(hand, nx, ny, n, args.family)
     t0 = time.perf_counter()
-    lib = build_library(hand, shape, grid, n=n, family=args.family, progress=not args.quiet)
+    try:
+        lib = build_library(hand, shape, grid, n=n, family=args.family, progress=not args.quiet)
+    except MemoryError as exc:
+        raise memory_error(exc, "--inputs and --grid") from None
     elapsed = time.perf_counter() - t0
     try:
         path = lib.save(args.out)
     except OSError as exc:
         raise UserError(f"cannot write the library: {exc.strerror or exc}", source=str(args.out)) from None
-    nodes = build_graph(lib, edges="gradient").n_nodes if lib.valid.any() else 0   # nodes: either model
+    try:
+        nodes = build_graph(lib, edges="gradient").n_nodes if lib.valid.any() else 0   # nodes: either model
+    except MemoryError as exc:
+        raise memory_error(exc, "--inputs and --grid") from None
     out = {"out": str(path), "inputs": int(lib.n_inputs), "positions": int(grid.size), "nodes": int(nodes),
            "elapsed_s": round(elapsed, 3)}
     if args.json:
