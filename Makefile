@@ -25,7 +25,7 @@ test: $(STAMP)
 # The documentation site (mkdocs.yml; output in ./site). --strict: any warning (a broken link, a
 # docstring the API reference cannot parse) fails the build.
 docs: $(STAMP)
-	$(VENV)/bin/mkdocs build --strict --clean --site-dir site
+	NO_MKDOCS_2_WARNING=1 $(VENV)/bin/mkdocs build --strict --clean --site-dir site
 
 # Wheel and sdist in ./dist, checked by twine.
 dist: $(STAMP)

@@ -1,0 +1,67 @@
+"""MkDocs hook: the command-line reference page (``cli.md``), generated from the argparse parsers.
+
+Every command and sub-command of ``cagekit`` (as :func:`cagekit.cli.main.build_parser` builds them)
+gets a heading and its ``--help`` text, so the page cannot drift from the code.  The help is
+rendered at a fixed width of 100 columns, independent of the terminal that runs ``mkdocs``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+
+PAGE = "cli.md"
+
+INTRO = """# Command-line reference
+
+Generated from the command's own parsers when the documentation is built (the text of
+`cagekit COMMAND --help`). User errors print one line on stderr and exit with code 2; `--json`
+prints machine-readable results on stdout, and progress bars go to stderr.
+
+The first command that computes anything compiles cagekit's Numba kernels (about a minute, once;
+see [Getting started](index.md#first-run)).
+"""
+
+
+def _subparsers(parser: argparse.ArgumentParser):
+    for action in parser._actions:  # argparse has no public accessor for the sub-parsers
+        if isinstance(action, argparse._SubParsersAction):
+            helps = {a.dest: a.help for a in action._choices_actions}
+            for name, sub in action.choices.items():
+                yield name, sub, helps.get(name)
+
+
+def _walk(parser, path, depth, out):
+    if depth > 0:
+        anchor = "-".join(path[1:])
+        out.append(f"{'#' * min(depth + 1, 4)} `{' '.join(path)}` {{#{anchor}}}\n")
+    out.append("```text\n" + parser.format_help().rstrip() + "\n```\n")
+    for name, sub, _ in _subparsers(parser):
+        _walk(sub, path + [name], depth + 1, out)
+
+
+def render() -> str:
+    from cagekit.cli.main import build_parser
+
+    old = os.environ.get("COLUMNS")
+    os.environ["COLUMNS"] = "100"
+    try:
+        parser = build_parser()
+        out = [INTRO, "## Commands\n", "| command | what it does |\n| --- | --- |"]
+        for name, _, help_ in _subparsers(parser):
+            out.append(f"| [`cagekit {name}`](#{name}) | {(help_ or '').replace('|', '/')} |")
+        out.append("\n## `cagekit` {#cagekit}\n")
+        _walk(parser, ["cagekit"], 0, out)
+        return "\n".join(out) + "\n"
+    finally:
+        if old is None:
+            os.environ.pop("COLUMNS", None)
+        else:
+            os.environ["COLUMNS"] = old
+
+
+def on_files(files, config):
+    from mkdocs.structure.files import File
+
+    files.append(File.generated(config, PAGE, content=render()))
+    return files
