@@ -385,6 +385,10 @@ def finger_energy(finger: SpatialFinger, solid, poses, setpoints, *, sizes=None,
         U*; NaN where the open finger overlaps the object.
     displaced : (S, P, n_joints) float
     """
+    if not isinstance(finger, SpatialFinger):  # a general chain (cagekit.spatial.chain)
+        from cagekit.spatial.chainengine import finger_energy as chain_energy
+
+        return chain_energy(finger, solid, poses, setpoints, sizes=sizes, iters=iters)
     if finger.coupling is not None:
         from cagekit.spatial.tendon import finger_energy as tendon_energy
 

@@ -145,6 +145,10 @@ def finger_points(finger: SpatialFinger, q) -> np.ndarray:
     Point 0 is the base origin; for joint j, point 2 j + 1 ends the link's d part and point 2 j + 2 its
     a part (frame j + 1's origin), so the link polyline is points 2 j .. 2 j + 2.
     """
+    if not isinstance(finger, SpatialFinger):  # a general chain: its link polyline
+        from cagekit.spatial.chainengine import chain_points
+
+        return chain_points(finger, q)
     a, flat = _flat(finger, q)
     types, dh, base, mirror = finger.kernel_arrays()[:4]
     out = np.empty((len(flat), 2 * finger.n_joints + 1, 3))

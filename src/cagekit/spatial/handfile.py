@@ -51,12 +51,13 @@ from cagekit.constants import DEFAULT_PINION_RADIUS
 from cagekit.errors import UserError
 from cagekit.kinematics.filefields import check_keys, joint_range, load_yaml, read_hand_yaml
 from cagekit.kinematics.model import Coupling
+from cagekit.spatial.chainfile import chain_finger_from_dict, is_chain_finger
 from cagekit.spatial.model import DHJoint, SpatialFinger, SpatialHand
 
 __all__ = ["load_spatial_hand", "spatial_hand_from_dict", "builtin_spatial_hands", "is_spatial_ref"]
 
 _HAND_KEYS = {"kind", "name", "description", "palm", "link_radius", "fingers", "source"}
-_FINGER_KEYS = {"name", "base", "mirror", "joints", "coupling", "link_radius"}
+_FINGER_KEYS = {"name", "base", "mirror", "joints", "coupling", "link_radius", "tip"}  # tip: general chains
 _BASE_KEYS = {"origin", "x", "z"}
 _JOINT_KEYS = {"type", "a", "alpha", "d", "theta", "range", "torque", "transmission", "pinion_radius", "collide"}
 _COUPLING_KEYS = {"pulley_radii", "stiffness", "tension"}
@@ -71,7 +72,7 @@ def builtin_spatial_hands() -> list[str]:
 
 def is_spatial_ref(ref) -> bool:
     """True for ``spatial:NAME`` or a YAML file declaring ``kind: spatial``."""
-    if isinstance(ref, SpatialHand) or str(ref).startswith("spatial:"):
+    if isinstance(ref, SpatialHand) or str(ref).startswith(("spatial:", "mjcf:", "urdf:")):
         return True
     p = Path(str(ref))
     if p.is_file() and p.suffix in (".yaml", ".yml"):
@@ -95,6 +96,10 @@ def load_spatial_hand(ref) -> SpatialHand:
     if isinstance(ref, SpatialHand):
         return ref
     ref = str(ref)
+    if ref.startswith(("mjcf:", "urdf:")):  # a MuJoCo / URDF model, normalised (cagekit.spatial.importers)
+        from cagekit.spatial.importers import load_model_ref
+
+        return load_model_ref(ref)
     return spatial_hand_from_dict(read_hand_yaml(ref, "spatial", "cagekit.spatial", builtin_spatial_hands,
                                                  "spatial hand"), source=ref)
 
@@ -260,6 +265,9 @@ def spatial_hand_from_dict(d: Any, source: str = "<dict>") -> SpatialHand:
         js = fd.get("joints")
         if not isinstance(js, list) or not js:
             raise UserError("must be a non-empty list of joints", source=source, field=f"{field}.joints")
+        if is_chain_finger(fd):  # joints with frames and axes (cagekit.spatial.chainfile)
+            fingers.append(chain_finger_from_dict(fd, i, radius, source, _number, _vec, _base))
+            continue
         joints = tuple(_joint(jd, k, source, f"{field}.joints[{k}]") for k, jd in enumerate(js))
         base = _base(fd.get("base", {}), source, f"{field}.base")
         if all(j.a == 0 and j.d == 0 for j in joints):
