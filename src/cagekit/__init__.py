@@ -12,6 +12,10 @@ try:
 except PackageNotFoundError:  # pragma: no cover - running from a source tree
     __version__ = "0.0.0+local"
 
+from cagekit import _compile_notice
+
+_compile_notice.install()  # one line on stderr when the kernels compile (the first run)
+
 from cagekit.errors import CagekitError, UserError
 from cagekit.geometry.shapes import Shape, circle, egg, parse_object, polygon, rectangle, square
 from cagekit.kinematics.model import Finger, Hand, Joint

@@ -169,8 +169,13 @@ def run(args) -> int:
     from cagekit.metrics.scores import field_scores
     from cagekit.plotting.metric import save_metric_figure
 
-    score = field_scores(field)
-    save_metric_figure(field, score, out / "metric.png")
+    # Two steps under one bar, so that the scores (otherwise silent seconds) and the figure show progress.
+    with progress_bar(disable=args.quiet) as bar:
+        task = bar.add_task("metric (H_O, radii)", total=2)
+        score = field_scores(field)
+        bar.advance(task)
+        save_metric_figure(field, score, out / "metric.png")
+        bar.advance(task)
     metric = dict(score.to_dict(), U_max=float(hand.u_max), figure="metric.png")
 
     elapsed = time.perf_counter() - t0
