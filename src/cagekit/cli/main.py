@@ -13,7 +13,8 @@ import argparse
 import importlib
 import sys
 
-COMMANDS = ["energy", "field", "demo", "metric", "sweep", "plan", "export", "validate", "rank", "report", "plot"]
+COMMANDS = ["energy", "field", "demo", "metric", "sweep", "plan", "export", "validate", "rank", "report", "plot",
+            "import"]
 
 
 class _Parser(argparse.ArgumentParser):

@@ -43,7 +43,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from cagekit.errors import UserError
+from cagekit.errors import CagekitWarning, UserError
 
 __all__ = ["Geom", "Link", "Joint", "Tree", "hand_dict", "DEFAULT_TORQUE", "DEFAULT_RADIUS", "ImportWarning"]
 
@@ -53,7 +53,7 @@ DEFAULT_TORQUE = 1.0
 DEFAULT_RADIUS = 0.01
 
 
-class ImportWarning(UserWarning):
+class ImportWarning(CagekitWarning):
     """A rule of the import fell back to a default (the message says which)."""
 
 
@@ -286,6 +286,7 @@ def hand_dict(tree: Tree, *, palm: str | None = None, normalise: bool = False, u
                 rs.append(DEFAULT_RADIUS)
                 _warn(f"link {j.child!r} has no primitive collision geoms: capsule radius {DEFAULT_RADIUS} m", src)
         radii.append(rs)
+    unlimited = []
     for c in chains:
         for j in c:
             if j.range is None:
@@ -293,9 +294,11 @@ def hand_dict(tree: Tree, *, palm: str | None = None, normalise: bool = False, u
                     raise UserError(f"prismatic joint {j.name!r} has no range (limits)", source=src)
                 j.range = (-math.pi, math.pi)
             if j.torque is None:
-                _warn(f"joint {j.name!r} has no actuator limit: torque {DEFAULT_TORQUE} "
-                      f"{'N m' if j.type == 'R' else 'N'}", src)
+                unlimited.append(j.name)
                 j.torque = DEFAULT_TORQUE
+    if unlimited:
+        _warn(f"{len(unlimited)} joint(s) have no actuator force / effort limit ({', '.join(unlimited)}): torque "
+              f"{DEFAULT_TORQUE} N m (N for prismatic joints) each", src)
     H, half = _hand_frame(links[palm], chains, tips, src)
     lengths = []
     for c, tip in zip(chains, tips):

@@ -35,6 +35,9 @@ def read_urdf(path: str) -> Tree:
     if not p.is_file():
         raise UserError("URDF file not found" if not p.is_dir() else "is a directory, not a URDF file", source=src)
     try:
+        from lxml import etree
+
+        etree.parse(str(p))  # strict: yourdfpy itself would recover a truncated file
         u = yourdfpy.URDF.load(str(p), build_scene_graph=False, load_meshes=False, build_collision_scene_graph=False,
                                load_collision_meshes=False)
     except Exception as exc:  # lxml / yourdfpy raise several types for a malformed file
