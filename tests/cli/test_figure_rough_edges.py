@@ -2,14 +2,18 @@
 
 * a huge ``--dpi`` is refused up front (one line, exit 2, naming the allowed range) instead of a
   ``MemoryError`` traceback;
-* every plot command prints "wrote X".
+* every plot command prints "wrote X";
+* ``plot field`` of a hand in metres says metres (the hand file's ``units``), its palm body scales with
+  the hand, and gradient arrows on the grid's outer rows stay inside the axes.
 """
 
 from __future__ import annotations
 
 import json
 
+import numpy as np
 import pytest
+import yaml
 
 from cagekit.cli._figures import MAX_PIXELS, MAX_SIDE, check_dpi, max_dpi
 from cagekit.errors import UserError
@@ -95,3 +99,106 @@ def test_plot_sweep_says_wrote(tmp_path, capsys):
     assert out.strip() == f"wrote {png}"
     assert_png(png)
 
+
+
+# --- plot field: units, the palm's body, arrows at the edge ------------------------------------------------------
+RRR_YAML = """\
+name: rrr
+palm_width: 0.5
+finger:
+  joints:
+    - {type: R, length: 0.4, range: [0.0, 3.141592653589793]}
+    - {type: R, length: 0.35, range: [0.0, 1.5707963267948966]}
+    - {type: R, length: 0.25, range: [0.0, 1.5707963267948966]}
+"""
+
+
+def _small_field(hand, spec, nx=10, ny=6, per_joint=3):
+    from cagekit.energy.field import PoseGrid, compute_field, setpoint_grid
+    from cagekit.geometry.shapes import parse_object
+
+    shape = parse_object(spec)
+    return compute_field(hand, shape, PoseGrid.default(hand, shape, nx, ny, 1),
+                         finger_setpoints=setpoint_grid(hand, per_joint), displaced=True)
+
+
+def _panel(field, i):
+    from cagekit.plotting.field import field_figure
+
+    fig, info = field_figure(field, i)
+    return fig, fig.axes[0]
+
+
+@pytest.fixture(scope="module")
+def t42f_mm_field():
+    from cagekit.kinematics.handfile import load_hand
+
+    return _small_field(load_hand("builtin:t42f_mm"), "circle:radius=0.0135", nx=8, ny=4)
+
+
+def test_field_of_a_hand_in_metres_says_metres(t42f_mm_field):
+    """Before: 'normalised length' on both axes and 'normalised' on the colour bar of a hand in metres, N m."""
+    from cagekit.plotting.field import input_index_for
+
+    i, _ = input_index_for(t42f_mm_field, [1.6, 0.8, 1.6, 0.8])
+    fig, ax = _panel(t42f_mm_field, i)
+    assert ax.get_xlabel() == "x, along the palm (m)"
+    assert ax.get_ylabel() == "y, out of the palm (m)"
+    cbar_labels = [a.get_ylabel() for a in ax.child_axes]  # the colour bar is an inset
+    assert cbar_labels == ["energy U* (N m x rad)"]
+
+
+def test_palm_hatch_scales_with_the_hand(t42f_mm_field):
+    """Before: the hatched palm body was 0.05 deep in any units, a quarter of the t42f_mm figure's height."""
+    from matplotlib.patches import Rectangle
+
+    fig, ax = _panel(t42f_mm_field, 0)
+    body = [p for p in ax.patches if isinstance(p, Rectangle) and p.get_hatch() == "///"]
+    assert len(body) == 1
+    y0, y1 = ax.get_ylim()
+    assert body[0].get_height() == pytest.approx(0.005)  # 5% of the 0.1 m finger
+    assert body[0].get_height() / (y1 - y0) < 0.06
+    assert y0 == pytest.approx(-0.005)
+
+
+def test_normalised_hands_keep_their_labels():
+    from cagekit.kinematics.handfile import hand_from_dict, load_hand
+    from cagekit.plotting.field import energy_label, length_unit
+
+    assert length_unit(load_hand("builtin:t42f")) == "normalised length"
+    assert energy_label(load_hand("builtin:t42f")) == "energy U* (torque x rad, normalised)"
+    mm = hand_from_dict({"name": "mm", "palm_width": 60.0, "finger": {"joints": [
+        {"type": "R", "length": 62.5}, {"type": "R", "length": 37.5}]}})
+    assert length_unit(mm) == "hand-file length units"  # no units declared, but clearly not normalised
+    # the declared units survive a field file (the hand's dict)
+    assert hand_from_dict(load_hand("builtin:t42f_mm").to_dict()).units == ("m", "N m")
+
+
+def test_bad_units_are_a_user_error():
+    from cagekit.kinematics.handfile import hand_from_dict
+
+    with pytest.raises(UserError, match="units: must be a mapping with the unit names of 'length' and 'torque'"):
+        hand_from_dict({"name": "x", "units": "metres", "palm_width": 0.5,
+                        "finger": {"joints": [{"type": "R", "length": 1.0}]}})
+
+
+def test_gradient_arrows_stay_inside_the_axes(tmp_path):
+    """Before: on a 3-link hand's top row (y = 1.0) the arrows pointing out ran past the axes and were cut into
+    boxes.  Every arrow's tip now lies inside the limits."""
+    from matplotlib.quiver import Quiver
+
+    from cagekit.kinematics.handfile import hand_from_dict
+    from cagekit.plotting.field import input_index_for
+
+    field = _small_field(hand_from_dict(yaml.safe_load(RRR_YAML)),
+                         "circle:radius=0.15", nx=12, ny=8, per_joint=3)
+    i, d = input_index_for(field, [np.pi / 2, np.pi / 4, np.pi / 4] * 2)  # the fingers half closed
+    assert d < 1e-9
+    fig, ax = _panel(field, i)
+    (q,) = [c for c in ax.collections if isinstance(c, Quiver)]
+    tips = q.XY + np.column_stack([q.U, q.V]) / q.scale
+    (x0, x1), (y0, y1) = ax.get_xlim(), ax.get_ylim()
+    assert len(tips) > 20
+    assert np.all((tips[:, 0] >= x0) & (tips[:, 0] <= x1) & (tips[:, 1] >= y0) & (tips[:, 1] <= y1))
+    top = q.XY[:, 1] == q.XY[:, 1].max()
+    assert top.any() and float(q.XY[:, 1].max()) == pytest.approx(float(field.grid.y[-1]))

@@ -41,6 +41,9 @@ tendon, whose input is normalised to [0, 1] (see :mod:`cagekit.underactuated`)::
 The joints' ``torque`` and ``transmission`` do not apply to a coupled finger (its only motor is the
 tendon's) and are rejected there.
 
+An optional ``units: {length: m, torque: N m}`` names the units of the file's lengths and torques (default:
+normalised units, total finger length 1); it only labels figures (axes in metres, energies in N m x rad).
+
 A revolute joint's ``range`` spans at most 2 pi.  An optional top-level ``kind: planar`` marks a planar
 hand file; spatial hands (``spatial:NAME``, or files with ``kind: spatial``, see
 :mod:`cagekit.spatial.handfile`) are rejected here with a message naming the commands that take them.
@@ -68,7 +71,7 @@ __all__ = ["load_hand", "hand_from_dict", "builtin_hands", "LENGTH_RANGE"]
 #: metres (~0.06) and millimetres (~60); base coordinates may be at most ``LENGTH_RANGE[1]`` in size.
 LENGTH_RANGE = (1e-4, 1e6)
 
-_HAND_KEYS = {"kind", "name", "fingers", "finger", "palm_width", "description"}
+_HAND_KEYS = {"kind", "name", "fingers", "finger", "palm_width", "description", "units"}
 _FINGER_KEYS = {"side", "base", "joints", "coupling"}
 _COUPLING_KEYS = {"pulley_radii", "stiffness", "tension"}
 _JOINT_KEYS = {"type", "length", "range", "torque", "transmission", "pinion_radius", "angle"}
@@ -254,7 +257,18 @@ def hand_from_dict(d: Any, source: str = "<dict>") -> Hand:
             raise UserError("must be a non-empty list of fingers", source=source, field="fingers")
         fingers = tuple(_finger(f, source, f"fingers[{i}]") for i, f in enumerate(fl))
         _warn_coinciding(fingers, source)
-    return Hand(name, fingers, palm, source)
+    return Hand(name, fingers, palm, source, units=_units(d.get("units"), source))
+
+
+def _units(v: Any, source: str) -> tuple[str, str] | None:
+    """The optional ``units: {length: m, torque: N m}`` of a hand file (figure labels only)."""
+    if v is None:
+        return None
+    if not isinstance(v, dict) or set(v) != {"length", "torque"} or not all(
+            isinstance(x, str) and x.strip() for x in v.values()):
+        raise UserError(f"must be a mapping with the unit names of 'length' and 'torque', e.g. {{length: m, torque: "
+                        f"N m}}; got {v!r}", source=source, field="units")
+    return v["length"].strip(), v["torque"].strip()
 
 
 def _warn_coinciding(fingers, source: str) -> None:

@@ -249,6 +249,9 @@ class Hand(HandTotals):
     fingers: tuple[Finger, ...]
     palm_width: float | None = None
     source: str = field(default="", compare=False)
+    #: (length unit, torque unit) declared by the hand file's ``units`` (e.g. ("m", "N m")); None: normalised
+    #: units (total finger length 1).  Only labels figures; no computation depends on it.
+    units: tuple[str, str] | None = field(default=None, compare=False)
 
     def split_inputs(self, setpoints) -> list[np.ndarray]:
         """Split hand inputs (..., n_actuators) into per-finger arrays (..., n_actuators_k)."""
@@ -283,6 +286,7 @@ class Hand(HandTotals):
         return {
             "name": self.name,
             **({"palm_width": self.palm_width} if self.palm_width is not None else {}),
+            **({"units": {"length": self.units[0], "torque": self.units[1]}} if self.units else {}),
             "fingers": [
                 {
                     "side": f.side,

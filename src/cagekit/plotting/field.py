@@ -5,8 +5,10 @@ composed freely; :func:`plot_field` draws them all on one Axes and :func:`field_
 ready figure.  Figures are built on :class:`matplotlib.figure.Figure` directly (no pyplot, no
 global backend switch, no ``show``), so this works headless and inside notebooks alike.
 
-Lengths are in the hand frame (normalised units: total finger length 1, unless the hand file is
-physical); energies in torque x joint displacement.
+Lengths are in the hand frame (normalised units: total finger length 1, unless the hand file declares
+its ``units``, e.g. metres and N m: :func:`length_unit`, :func:`energy_label`); energies in torque x joint
+displacement.  Sizes drawn in data units (margins, the palm's hatched body) scale with the hand
+(:func:`length_scale`), so a hand in metres looks like one in normalised units.
 
 The *displayed pose* defaults to where the object settles for the chosen input (:func:`settle`):
 the minimum-energy valid pose among those where the hand holds the object (:func:`held_mask`:
@@ -23,7 +25,8 @@ import numpy as np
 
 __all__ = ["Settled", "settle", "escape_level", "held_mask", "settle_pose", "input_index_for", "input_label",
            "draw_energy", "draw_gradient", "draw_free", "draw_hand", "draw_object", "draw_palm", "plot_field",
-           "legend_entries", "share_limits", "field_figure", "save_field_figure"]
+           "legend_entries", "share_limits", "field_figure", "save_field_figure", "length_scale", "length_unit",
+           "energy_label"]
 
 INVALID_COLOR = "0.88"
 
@@ -37,6 +40,32 @@ COMMANDED_STYLE = {"color": "0.15", "linestyle": (0, (4, 2.5)), "linewidth": 1.6
                    "markersize": 3.5, "markerfacecolor": "white", "zorder": 8}
 DISPLACED_STYLE = {"color": "#d62728", "linestyle": "-", "linewidth": 3.2, "marker": "o", "markersize": 5,
                    "markerfacecolor": "white", "markeredgewidth": 1.3, "solid_capstyle": "round", "zorder": 7}
+
+
+# --- units -------------------------------------------------------------------------------------
+def length_scale(hand) -> float:
+    """The hand's size: its longest finger's summed link lengths (1 for the normalised built-in hands)."""
+    return float(max(sum(j.length for j in f.joints) for f in hand.fingers))
+
+
+def length_unit(hand) -> str:
+    """What the hand's lengths are measured in, for axis labels: the hand file's ``units`` length (e.g.
+    "m"), else "normalised length" -- or "hand-file length units" when the hand's size
+    (:func:`length_scale`) is far from 1, so that a file in millimetres without ``units`` is not
+    called normalised."""
+    units = getattr(hand, "units", None)
+    if units:
+        return units[0]
+    return "normalised length" if 0.3 <= length_scale(hand) <= 3.0 else "hand-file length units"
+
+
+def energy_label(hand, name: str = "energy U*") -> str:
+    """The colour-bar label of energies: torque x rad in the hand file's units, or normalised."""
+    units = getattr(hand, "units", None)
+    if units:
+        return f"{name} ({units[1]} x rad)"
+    return f"{name} (torque x rad, normalised)" if length_unit(hand) == "normalised length" else \
+        f"{name} (torque x rad, hand-file units)"
 
 
 # --- selection ---------------------------------------------------------------------------------
@@ -206,7 +235,7 @@ area left uncovered -- the invalid poses -- reads as such.
     if colorbar:
         cax = ax.inset_axes([1.025, 0.0, 0.03, 1.0])  # exactly as tall as the (equal-aspect) axes
         cb = ax.figure.colorbar(cs, cax=cax)
-        cb.set_label("energy U* (torque x rad, normalised)")
+        cb.set_label(energy_label(field.hand))
     return cs
 
 
@@ -220,7 +249,7 @@ def zero_slice(field, input_index: int, beta_index: int = 0) -> bool:
 
 def draw_gradient(ax, field, input_index: int, beta_index: int = 0, *, color: str = "white",
                   length: float = 1.3, min_fraction: float = 0.04, max_arrows: int = 26,
-                  clip_percentile: float = 90.0):
+                  clip_percentile: float = 90.0, bounds=None):
     """Arrows of the generalised force -grad U* (x and y components) at the valid poses.
 
     Arrow lengths are proportional to the force up to its ``clip_percentile`` percentile over the
@@ -228,7 +257,9 @@ def draw_gradient(ax, field, input_index: int, beta_index: int = 0, *, color: st
     edge of reach, where U* drops to 0 within one grid step) are drawn at that length, so that
     they do not shrink all others to dots.  Forces below ``min_fraction`` of that reference are not
     drawn (flat regions).  On fine grids every k-th
-    pose is used so that there are at most ``max_arrows`` arrows across.  Returns the quiver or None.
+    pose is used so that there are at most ``max_arrows`` arrows across.  With ``bounds`` (x0, x1, y0, y1:
+    the axes limits) an arrow that would leave them -- on the grid's outer rows, pointing out -- is
+    shortened to end inside (drawn whole, not cut into a box by the axes edge).  Returns the quiver or None.
     """
     g = field.grid
     W = field.gradient(input_index)[0][:, :, beta_index, :2]
@@ -250,6 +281,17 @@ def draw_gradient(ax, field, input_index: int, beta_index: int = 0, *, color: st
     U, V = W[..., 0][show], W[..., 1][show]
     m = np.hypot(U, V)
     shrink = np.minimum(1.0, top / np.maximum(m, 1e-300))  # clip the few longest arrows to ``length``
+    if bounds is not None:
+        x0, x1, y0, y1 = bounds
+        xs, ys = X[show], Y[show]
+        dx, dy = U * shrink / scale, V * shrink / scale  # the arrows' extents in data units
+        room = np.ones_like(dx)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            for d, lo, hi, c in ((dx, x0, x1, xs), (dy, y0, y1, ys)):
+                lim = np.where(d > 0, (hi - c) / d, np.where(d < 0, (lo - c) / d, np.inf))
+                room = np.minimum(room, np.clip(np.nan_to_num(lim, nan=1.0, posinf=1.0), 0.0, 1.0))
+        # a little inside the edge, so the head (which is drawn a bit wider than the shaft) is not cut either
+        shrink = shrink * np.where(room < 1.0, 0.92 * room, 1.0)
     q = ax.quiver(X[show], Y[show], U * shrink, V * shrink, angles="xy", scale_units="xy", scale=scale,
                   color=color, width=0.0032, headwidth=3.8, headlength=4.2, headaxislength=3.8, pivot="tail",
                   edgecolor="0.15", linewidth=0.5, zorder=4)
@@ -286,8 +328,9 @@ def draw_object(ax, shape, pose, *, facecolor: str = "white", edgecolor: str = "
     return patch
 
 
-def draw_palm(ax, hand, *, xlim=None, depth: float = 0.05):
-    """The palm: a thick line between the finger bases on y = 0 and the hand body below it."""
+def draw_palm(ax, hand, *, xlim=None, depth: float | None = None):
+    """The palm: a thick line between the finger bases on y = 0 and the hand body below it (hatched,
+    ``depth`` deep: default 5% of the hand's size, :func:`length_scale`)."""
     from matplotlib.patches import Rectangle
 
     bx = [f.base[0] for f in hand.fingers]
@@ -296,7 +339,9 @@ def draw_palm(ax, hand, *, xlim=None, depth: float = 0.05):
         lo, hi = -hand.palm_width / 2, hand.palm_width / 2
     else:
         lo, hi = min(bx), max(bx)
-    x0, x1 = xlim if xlim is not None else (lo - 0.1, hi + 0.1)
+    s = length_scale(hand)
+    depth = 0.05 * s if depth is None else depth
+    x0, x1 = xlim if xlim is not None else (lo - 0.1 * s, hi + 0.1 * s)
     span = x1 - x0  # the body band runs well past the limits so that wider axes stay covered
     ax.add_patch(Rectangle((x0 - 5 * span, -depth), 11 * span, depth, facecolor="0.85", edgecolor="none",
                            hatch="///", zorder=0.5))
@@ -352,15 +397,23 @@ def plot_field(ax, field, input_index: int = 0, beta_index: int | None = None, p
         pose_index = (pose_index[0], pose_index[1], beta_index)
 
     hand = field.hand
-    pad = 0.06
+    scale = length_scale(hand)
+    pad = 0.06 * scale
     xlim = (float(g.x[0]) - pad, float(g.x[-1]) + pad)
     draw_energy(ax, field, input_index, beta_index, vmax=vmax, colorbar=colorbar)
     if free:
         draw_free(ax, field, input_index, beta_index)
-    if arrows:
-        draw_gradient(ax, field, input_index, beta_index)
-    draw_palm(ax, hand, xlim=xlim)
+    # Limits: the grid, the palm and the commanded fingers (before the arrows, which must stay inside them).
+    from cagekit.kinematics.fk import hand_points
+
     setpoint = field.inputs[input_index]
+    pts = np.concatenate([p.reshape(-1, 2) for p in hand_points(hand, setpoint)])
+    yhi = max(float(g.y[-1]), float(np.nanmax(pts[:, 1]))) + pad
+    x0 = min(xlim[0], float(np.nanmin(pts[:, 0])) - pad)
+    x1 = max(xlim[1], float(np.nanmax(pts[:, 0])) + pad)
+    if arrows:
+        draw_gradient(ax, field, input_index, beta_index, bounds=(x0, x1, -0.05 * scale, yhi))
+    draw_palm(ax, hand, xlim=xlim)
     draw_hand(ax, hand, setpoint, style=COMMANDED_STYLE, label="commanded (set point)")
     info = {"pose_index": pose_index, "pose": None, "energy": None, "held": held, "beta_index": beta_index}
     if pose_index is not None:
@@ -375,18 +428,12 @@ def plot_field(ax, field, input_index: int = 0, beta_index: int | None = None, p
             draw_hand(ax, hand, disp, style=DISPLACED_STYLE, label="displaced (by the object)")
         draw_object(ax, field.shape, pose, label="object")
 
-    # Limits: the grid, the palm and the commanded fingers.
-    from cagekit.kinematics.fk import hand_points
-
-    pts = np.concatenate([p.reshape(-1, 2) for p in hand_points(hand, setpoint)])
-    yhi = max(float(g.y[-1]), float(np.nanmax(pts[:, 1]))) + pad
-    x0 = min(xlim[0], float(np.nanmin(pts[:, 0])) - pad)
-    x1 = max(xlim[1], float(np.nanmax(pts[:, 0])) + pad)
     ax.set_xlim(x0, x1)
-    ax.set_ylim(-0.05, yhi)
+    ax.set_ylim(-0.05 * scale, yhi)
     ax.set_aspect("equal")
-    ax.set_xlabel("x, along the palm (normalised length)")
-    ax.set_ylabel("y, out of the palm (normalised length)")
+    unit = length_unit(hand)
+    ax.set_xlabel(f"x, along the palm ({unit})")
+    ax.set_ylabel(f"y, out of the palm ({unit})")
     if title:
         if isinstance(title, str):
             ax.set_title(title, fontsize=10)
@@ -403,7 +450,9 @@ def plot_field(ax, field, input_index: int = 0, beta_index: int | None = None, p
                 x, y, _ = info["pose"]
                 what = {True: "settles at", False: "not held; shown at", None: "object at"}[held]
                 e = info["energy"]
-                sub.append(f"{what} ({x:.2f}, {y:.2f}), " + (f"U* = {e:.3f}" if e is not None else "invalid pose"))
+                nd = 2 + max(0, -math.floor(math.log10(scale)))  # 2 decimals of the hand's size (0.042 m)
+                sub.append(f"{what} ({x:.{nd}f}, {y:.{nd}f}), " + (f"U* = {e:.3f}" if e is not None else
+                                                                    "invalid pose"))
             if sub:
                 t += "\n" + ", ".join(sub)
             ax.set_title(t, fontsize=10)

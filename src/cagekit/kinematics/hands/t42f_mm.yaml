@@ -28,6 +28,7 @@
 #   choices, not hardware stops (Sintov et al.'s model limits: proximal 0 to 3.0 rad, distal 0 to 1.57 rad).
 # Torque: 0.5 N m per joint (a nominal servo torque; only ratios of torques shape the gradients).
 name: t42f_mm
+units: {length: m, torque: N m}
 palm_width: 0.060
 finger:
   joints:
