@@ -142,3 +142,30 @@ def test_library_memory_estimate_bounds_the_arrays_it_allocates(family, n):
     actual = sum(a.nbytes for a in arrays)
     est = estimate_library_bytes(hand, 6, 4, n, family)
     assert actual <= est <= 4 * actual
+
+
+# --- sweeps that fail at start --------------------------------------------------------------------
+def test_a_sweep_that_fails_at_start_leaves_no_store_and_reruns(capsys, tmp_path, monkeypatch):
+    from tests.cli.helpers import TINY_PLANAR_YAML
+
+    cfg = tmp_path / "tiny.yaml"
+    cfg.write_text(TINY_PLANAR_YAML)
+    out = tmp_path / "s.sqlite"
+    monkeypatch.setenv("CAGEKIT_DASK_CONNECT_TIMEOUT", "1s")
+    rc, _, err = run_cli(capsys, "sweep", "planar", "--config", str(cfg), "--scheduler", "tcp://127.0.0.1:1",
+                         "--out", str(out), "--no-progress")
+    assert rc == 2 and "--scheduler" in err
+    assert not out.exists() and list(tmp_path.iterdir()) == [cfg]
+    rc, stdout, err = run_cli(capsys, "sweep", "planar", "--config", str(cfg), "--out", str(out), "--no-progress")
+    assert rc == 0, err
+    assert stdout.startswith("1 designs in")
+
+
+def test_a_store_with_no_designs_counts_as_new(tmp_path):
+    from cagekit.design.store import SweepStore, read_store
+
+    out = tmp_path / "s.sqlite"
+    SweepStore.create(out, "planar", {"a": 1}).close()  # e.g. killed before the first batch was stored
+    store = SweepStore.create(out, "planar", {"a": 2})  # no --resume, another configuration: accepted
+    store.close()
+    assert read_store(out)[0]["config"] == {"a": 2}

@@ -76,7 +76,9 @@ class SweepStore:
         """Create a store (or a further ``stage`` in an existing one), or reopen it when ``resume``.
 
         Resuming needs the same kind and configuration (hash).  A later stage is created in the
-        file of the first; creating one that exists needs ``resume`` too.
+        file of the first; creating one that exists needs ``resume`` too.  A stage that holds no
+        designs yet (a sweep that failed or was stopped before its first batch was stored) counts as
+        new: it is created again, with this configuration, whatever ``resume`` says.
         """
         from cagekit import __version__
 
@@ -92,7 +94,7 @@ class SweepStore:
         store = cls(path, con, stage)
         p = store._p
         try:
-            exists = on_disk and store.has_stage()
+            exists = on_disk and store.has_stage() and store._has_designs()
             if exists and not resume:
                 con.close()
                 raise UserError("already exists; pass --resume to continue that sweep, or choose another --out",
@@ -173,6 +175,13 @@ class SweepStore:
         if "config" in out:
             out["config"] = json.loads(out["config"])
         return out
+
+    def _has_designs(self) -> bool:
+        """Whether this stage's designs table holds at least one design."""
+        try:
+            return self.con.execute(f"SELECT 1 FROM {self._p}designs LIMIT 1").fetchone() is not None
+        except sqlite3.OperationalError:  # no designs table: nothing stored
+            return False
 
     def done_ids(self) -> set[str]:
         """Ids of the designs stored in this stage (empty when the stage was never created)."""

@@ -76,7 +76,9 @@ def run_sweep(kind: str, designs: Sequence[tuple[str, dict]], score_batch: Calla
     from cagekit.progress import progress_bar
 
     t0 = time.perf_counter()
+    new_file = not stage and not Path(out).exists()
     store = SweepStore.create(out, kind, config, resume=resume, stage=stage)
+    stored = False
     try:
         done = store.done_ids()
         todo = [d for d in designs if d[0] not in done]
@@ -91,10 +93,16 @@ def run_sweep(kind: str, designs: Sequence[tuple[str, dict]], score_batch: Calla
             delay = float(os.environ.get("CAGEKIT_SWEEP_DELAY_S", "0") or 0)
             for _, res in run_items(fn, _batches(todo, batch_size), workers=workers, scheduler=scheduler):
                 computed += store.write(res)
+                stored = True
                 bar.advance(task, len(res))
                 if delay:
                     time.sleep(delay)
         return SweepSummary(Path(out), len(store.done_ids()), computed, already,
                             time.perf_counter() - t0)
+    except BaseException:
+        if new_file and not stored:  # failed at start (e.g. an unreachable --scheduler): leave no empty store
+            store.close()
+            Path(out).unlink(missing_ok=True)
+        raise
     finally:
         store.close()
