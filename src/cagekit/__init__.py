@@ -1,7 +1,7 @@
 """cagekit: whole-hand caging manipulation with back-drivable, position-controlled hands.
 
 The object's motion inside the hand is predicted from the potential energy the hand's motors store
-when the object displaces them (see ``SPEC.md`` section 2).  Models are immutable data classes;
+when the object displaces them (see the documentation's page The model, The energy forward model).  Models are immutable data classes;
 computation is done by functions over whole arrays of poses and set points.
 """
 

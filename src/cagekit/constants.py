@@ -4,7 +4,7 @@
 #: counts as touching, not overlapping; a penetration deeper than this is an overlap.
 TOL_CONTACT = 1e-9
 
-#: Default pinion radius of a rack-and-pinion prismatic joint (normalised units, SPEC section 2):
+#: Default pinion radius of a rack-and-pinion prismatic joint (normalised units, the documentation (The model, The energy forward model)):
 #: its transmission ratio is K = 1 / r.
 DEFAULT_PINION_RADIUS = 0.15
 

@@ -1,4 +1,4 @@
-"""Planar caging analysis of two-finger hands (SPEC section 3).
+"""Planar caging analysis of two-finger hands (docs: The model, Caging and the cage strength).
 
 The grasp polygon, the minimum opening L_open, the largest inscribed circle L_obj, the caged test,
 the cage strength s and the cage quality c_q, all vectorised over configurations given as the two

@@ -1,4 +1,4 @@
-"""Planar cage geometry of two-finger hands (SPEC section 3), vectorised over configurations.
+"""Planar cage geometry of two-finger hands (docs: The model, Caging and the cage strength), vectorised over configurations.
 
 A configuration is given by the joint points of the two fingers, ``points_a`` (..., na + 1, 2) and
 ``points_b`` (..., nb + 1, 2) with point 0 at the finger base and the last point at the fingertip
@@ -7,7 +7,7 @@ conventions for crossings, the grasp polygon and the minimum opening are stated 
 :mod:`cagekit.caging.kernels`.
 
 Sizes.  The cage strength and quality divide by the object's **diameter** (:attr:`Shape.diameter`,
-its largest extent), as SPEC section 3 says.  The caged test asks two things of the object: it
+its largest extent), as the documentation (The model, Caging and the cage strength) says.  The caged test asks two things of the object: it
 *fits* inside, ``diameter <= L_obj`` with L_obj the diameter of the largest inscribed circle of the
 grasp polygon (exact for discs, and for any centrally symmetric object, whose smallest enclosing
 circle has its diameter as diameter), and it *cannot pass* the opening, ``L_open < min_width``
@@ -136,7 +136,7 @@ def cage_strength(l_open, diameter) -> np.ndarray:
 
 
 def cage_quality(l_open, diameter) -> np.ndarray:
-    """c_q = L_open / diameter (SPEC section 3): at most 1 means caged; smaller is better."""
+    """c_q = L_open / diameter (docs: The model, Caging and the cage strength): at most 1 means caged; smaller is better."""
     return np.asarray(l_open, dtype=float) / np.asarray(diameter, dtype=float)
 
 

@@ -165,7 +165,7 @@ def run(args) -> int:
         fig.savefig(out / "overview.png")
         bar.advance(task)
 
-    # The manipulation metrics of the same field (SPEC section 4) and their figure.
+    # The manipulation metrics of the same field (docs: The model, The metrics) and their figure.
     from cagekit.metrics.scores import field_scores
     from cagekit.plotting.metric import save_metric_figure
 

@@ -1,4 +1,4 @@
-"""``cagekit energy``: one evaluation of the energy model (SPEC section 2).
+"""``cagekit energy``: one evaluation of the energy model (docs: The model, The energy forward model).
 
 Contract (relied on by scripts and tests)::
 

@@ -1,4 +1,4 @@
-"""``cagekit field``: compute and save an energy field (SPEC section 2).
+"""``cagekit field``: compute and save an energy field (docs: The model, The energy forward model).
 
 The field covers the default pose grid in front of the hand (:meth:`PoseGrid.default`, sizes
 adjustable) and, for each finger, the Cartesian product of ``--per-joint`` evenly spaced set points

@@ -1,4 +1,4 @@
-"""``cagekit metric``: manipulability and caging-manipulability scores of a hand (SPEC section 4).
+"""``cagekit metric``: manipulability and caging-manipulability scores of a hand (docs: The model, The metrics).
 
 Contract (relied on by scripts and tests)::
 
@@ -27,7 +27,7 @@ def register(subparsers) -> None:
     p = subparsers.add_parser(
         "metric",
         help="manipulability, caging manipulability and the design score H of a hand",
-        description="Score a two-finger hand (SPEC section 4). For each object, over the valid poses of a grid in "
+        description="Score a two-finger hand (docs: The model, The metrics). For each object, over the valid poses of a grid in "
                     "front of the hand, every hand input (PER_JOINT set points per joint, all combinations) gives a "
                     "generalised force -grad U*. The manipulability radius at a pose is the radius of the largest "
                     "origin-centred ball inside the convex hull of those forces (3-D: x, y and the rotation "

@@ -1,4 +1,4 @@
-"""``cagekit plan``: energy-map libraries, their gradient graphs, and closed-loop planning (SPEC section 6).
+"""``cagekit plan``: energy-map libraries, their gradient graphs, and closed-loop planning (docs: The model, Planning).
 
 Subcommands:
 

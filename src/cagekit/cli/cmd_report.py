@@ -122,7 +122,7 @@ def _sweep(path: str, kind: str, option: str) -> tuple[dict, list[dict]]:
 
 
 def _spatial(rank_json: str, out: Path) -> tuple[dict, list[str]]:
-    """The spatial section: the ranking chart, and the top hand's 3-D view and energy slices (SPEC section 8)."""
+    """The spatial section: the ranking chart, and the top hand's 3-D view and energy slices (docs: The model, Spatial hands)."""
     from cagekit.cli.plot_spatial import _hand, _inputs, energy_slices, hand_view, ranking_from_json
     from cagekit.errors import UserError
     from cagekit.plotting.spatial import save

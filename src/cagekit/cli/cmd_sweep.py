@@ -38,7 +38,7 @@ def register(sub) -> None:
                        description="Resumable design sweeps; results go to SQLite as they complete.")
     s = p.add_subparsers(dest="sweep_kind", metavar="KIND")
     pl = s.add_parser("planar", help="planar two-finger topologies scored with the caging manipulability H",
-                      description="Sweep the symmetric planar hand designs of SPEC section 7 (14 topologies, "
+                      description="Sweep the symmetric planar hand designs of the documentation (Planar design study) (14 topologies, "
                                   "p, d, phi) and score each with H over 5 circles and 5 squares (the screening, "
                                   "4 set points per joint); then re-score the 3 best designs of each topology with "
                                   "finer inputs (the refinement stage: 25 / 13 / 7 set points per joint for fingers "

@@ -7,7 +7,7 @@ import json
 
 def register(sub, common) -> None:
     p = sub.add_parser("passive", help="under-actuated passive-caging sweep (40,000 tendon-hand designs)",
-                       description="Score every design of SPEC section 5 by its total cage score c_T: how many "
+                       description="Score every design of the dissertation's passive-caging table (docs: The model, Under-actuated fingers and passive caging) by its total cage score c_T: how many "
                                    "starting positions simply closing the hand cages each of 10 circles, and "
                                    "how tightly.")
     p.add_argument("--config", default=None, help="YAML overriding the design table (r_p, r_d, k_p, k_d, l_p, "

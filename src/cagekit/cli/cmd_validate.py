@@ -1,4 +1,4 @@
-"""``cagekit validate``: settling experiments in MuJoCo against the energy model (SPEC section 9).
+"""``cagekit validate``: settling experiments in MuJoCo against the energy model (docs: The model, Physics validation).
 
 Contract (relied on by scripts and tests)::
 

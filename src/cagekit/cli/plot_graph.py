@@ -1,4 +1,4 @@
-"""``cagekit plot graph``: a library's graph, settle or gradient edges (SPEC section 6).
+"""``cagekit plot graph``: a library's graph, settle or gradient edges (docs: The model, Planning).
 
 Left panel: the nodes (reachable grid positions) shaded by degree, the three largest strongly
 connected components outlined with their centres marked.  Right panel: each node's summed

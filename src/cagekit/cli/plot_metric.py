@@ -1,4 +1,4 @@
-"""``cagekit plot metric``: radius maps and the force sets at one pose (SPEC section 4).
+"""``cagekit plot metric``: radius maps and the force sets at one pose (docs: The model, The metrics).
 
 ``cagekit plot metric HAND --object SPEC [--pose X,Y[,BETA]] --out fig.png`` computes the field of one
 object (default grid and set points, as ``cagekit metric``) and draws

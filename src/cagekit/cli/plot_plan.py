@@ -1,4 +1,4 @@
-"""``cagekit plot plan``: one closed-loop trial over a library's graph (SPEC section 6).
+"""``cagekit plot plan``: one closed-loop trial over a library's graph (docs: The model, Planning).
 
 The planned path (settle edges: the positions the plan predicts; gradient edges: the node path),
 the re-plans, the waypoints, the object's path, and at each step the chosen input's force against

@@ -1,4 +1,4 @@
-"""``cagekit plot spatial VIEW ...``: figures of spatial hands (SPEC section 8).
+"""``cagekit plot spatial VIEW ...``: figures of spatial hands (docs: The model, Spatial hands).
 
 Views:
 

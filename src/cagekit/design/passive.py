@@ -1,4 +1,4 @@
-"""The passive-caging design study (SPEC section 5) on the shared sweep framework.
+"""The passive-caging design study (docs: The model, Under-actuated fingers and passive caging) on the shared sweep framework.
 
 Designs and scores come from :mod:`cagekit.underactuated.passive`; this module only adapts them
 to :func:`cagekit.design.sweep.run_sweep` (ids, batches, stored rows).

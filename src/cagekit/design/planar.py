@@ -1,4 +1,4 @@
-"""The planar design study of SPEC section 7: configuration, objects, pose grid and the scorer.
+"""The planar design study of the documentation (Planar design study): configuration, objects, pose grid and the scorer.
 
 Objects: five circles and five squares whose size (circle diameter, square side) runs from 15% to
 40% of the finger length; squares at six orientations over their quarter-turn symmetry period.
@@ -29,7 +29,7 @@ __all__ = ["PlanarConfig", "default_objects", "score_planar_batch", "load_planar
 
 
 def default_objects() -> list[str]:
-    """The study's ten objects (SPEC section 7), as spec strings: five circles and five squares whose
+    """The study's ten objects (docs: Planar design study), as spec strings: five circles and five squares whose
     sizes (diameter, side) run from 0.15 to 0.40 of the finger length in equal steps."""
     sizes = np.linspace(0.15, 0.40, 5)
     return [f"circle:radius={s / 2:.6g}" for s in sizes] + [f"square:side={s:.6g}" for s in sizes]
@@ -79,7 +79,7 @@ class PlanarConfig:
 #: The command-line option each override of :func:`load_planar_config` comes from (named in errors).
 _OPTIONS = {"topologies": "--topologies", "per_joint": "--per-joint", "asymmetric": "--asymmetric",
             "refine_top": "--refine-top"}
-#: Numeric ranges of the design parameters (SPEC section 7), as (low, high) closed bounds.
+#: Numeric ranges of the design parameters (docs: Planar design study), as (low, high) closed bounds.
 _P_RANGE = (0.0, 0.5)
 _PHI_RANGE = (0.0, math.pi / 2)
 _EPS = 1e-12

@@ -1,4 +1,4 @@
-"""Planar finger topologies and the parameterised symmetric two-finger designs of SPEC section 7.
+"""Planar finger topologies and the parameterised symmetric two-finger designs of the documentation (Planar design study).
 
 A design is ``(topology, p, d, phi)``: ``p`` half the palm width, ``d`` the distal-most link
 length, ``phi`` one fixed direction per prismatic joint.  Finger length including half the palm is
@@ -11,7 +11,7 @@ length, ``phi`` one fixed direction per prismatic joint.  Finger length includin
   link takes it too (length ``1 - p``), so the finger keeps unit length; those designs do not depend
   on ``d`` (they are kept, with their own ids, so every topology has the same (p, d) table).
 
-Ranges (SPEC section 1): first revolute joint [0, pi], later revolute joints [0, pi/2], prismatic
+Ranges (docs: The model, Fingers, joints and set points): first revolute joint [0, pi], later revolute joints [0, pi/2], prismatic
 [l/2, l], proximal prismatic [0, p].  Torque 1; transmission 1 (R) or 1 / 0.15 (P, pinion radius
 0.15).  The right finger's base is at (p, 0); the left finger is its mirror image.
 """
@@ -29,7 +29,7 @@ from cagekit.kinematics.model import Finger, Hand, Joint
 
 __all__ = ["TOPOLOGIES", "PlanarDesign", "planar_designs", "P_VALUES", "D_VALUES", "PHI_VALUES"]
 
-#: The 14 serial-chain topologies of up to three R/P joints (SPEC section 7).
+#: The 14 serial-chain topologies of up to three R/P joints (docs: Planar design study).
 TOPOLOGIES = ("R", "P", "RR", "PP", "RP", "PR", "RRR", "PPP", "RRP", "PPR", "RPR", "PRP", "RPP", "PRR")
 
 P_VALUES = tuple(float(v) for v in np.linspace(0.0, 0.5, 5))

@@ -1,4 +1,4 @@
-"""The energy forward model: reference solver, fast engine and energy fields (SPEC section 2)."""
+"""The energy forward model: reference solver, fast engine and energy fields (docs: The model, The energy forward model)."""
 
 from cagekit.energy.fast import finger_energy
 from cagekit.energy.field import (EnergyField, PoseGrid, check_setpoints, compute_field, finger_setpoint_grid,

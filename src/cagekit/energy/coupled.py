@@ -1,7 +1,7 @@
 """The shared engine for tendon-coupled (under-actuated) fingers, for any model registered with
 :mod:`cagekit.energy.engine` (planar chains, DH chains).
 
-The physics is that of :mod:`cagekit.underactuated.energy` (SPEC sections 2 and 5), extended by any
+The physics is that of :mod:`cagekit.underactuated.energy` (docs: The model, The energy forward model; Under-actuated fingers and passive caging), extended by any
 number of *lead* joints with their own motors ahead of the tendon pair (a spread joint): the finger's
 last two joints are revolute, closed by one tendon of excursion e = r_p x_p + r_d x_d (x = closing from
 the open stops) against torsion springs Q = k_p x_p^2 / 2 + k_d x_d^2 / 2, its motor commanded to the

@@ -1,7 +1,7 @@
 """Configuration-space kernels shared by the solvers: collision tests of whole finger configurations
 and free-space grids.
 
-Admissibility (SPEC section 2): a displaced configuration alpha is admissible when no link overlaps
+Admissibility (docs: The model, The energy forward model): a displaced configuration alpha is admissible when no link overlaps
 the object and alpha lies in the connected component of collision-free configurations (within the
 joint ranges) that contains the open configuration ``lo``: the finger cannot have passed through
 the object while closing.  Links are zero-thickness segments; contact anywhere along a link counts.

@@ -1,7 +1,7 @@
 """The fast energy engine, independent of the kinematic model: one algorithm for planar and spatial fingers.
 
 For one finger (a serial chain with ``n`` actuated coordinates, energy weights ``w`` and hard stops
-``lo <= alpha <= hi``) and one object pose, the program of SPEC section 2 is solved for *every* set
+``lo <= alpha <= hi``) and one object pose, the program of the documentation (The model, The energy forward model) is solved for *every* set
 point of a batch at once:
 
 1. **gap grid**: a lower bound of the smallest link gap of every cell of a Cartesian joint grid,

@@ -1,4 +1,4 @@
-"""Energy fields over pose grids, their valid-pose masks and gradient fields (SPEC section 2).
+"""Energy fields over pose grids, their valid-pose masks and gradient fields (docs: The model, The energy forward model).
 
 A field keeps one energy array per finger (fingers are independent and energies add), so a hand
 input is an index into each finger's set points; the hand energy and gradient are sums.  This
@@ -61,7 +61,7 @@ class PoseGrid:
 
     @staticmethod
     def default(hand: Hand, shape: Shape, nx: int = 24, ny: int = 12, nbeta: int = 6) -> "PoseGrid":
-        """The grid in front of the hand used throughout (SPEC section 7: 24 x 12 positions).
+        """The grid in front of the hand used throughout (docs: Planar design study: 24 x 12 positions).
 
         x spans +-(largest |base x| + half a finger length), y spans (0, one finger length]; beta takes
         ``nbeta`` orientations over one symmetry period (one orientation for circles).

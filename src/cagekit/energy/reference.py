@@ -1,4 +1,4 @@
-"""Reference solver: the minimum-energy program of SPEC section 2 solved directly.
+"""Reference solver: the minimum-energy program of the documentation (The model, The energy forward model) solved directly.
 
 For one finger, one set point theta and one object pose q::
 

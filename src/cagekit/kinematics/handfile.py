@@ -18,13 +18,13 @@ Two forms are accepted::
 
 Joint keys: ``type`` (R or P), ``length`` (from 1e-4 to 1e6 in the hand's length unit, see
 :data:`LENGTH_RANGE`), ``range`` ([lo, hi], optional: defaults follow
-SPEC section 1: first revolute joint [0, pi], later revolute joints [0, pi/2], prismatic [l/2, l],
+the documentation (The model, Fingers, joints and set points): first revolute joint [0, pi], later revolute joints [0, pi/2], prismatic [l/2, l],
 proximal prismatic [0, l]), ``torque`` (> 0, default 1), ``transmission`` (> 0, default 1 for R,
 1 / pinion_radius for P), ``pinion_radius`` (P only, default 0.15) and ``angle`` (P only: phi, rad,
 default 0).
 
 A finger (explicit or shorthand) may declare a ``coupling`` section: it is then a tendon-driven,
-under-actuated finger (SPEC section 5) with exactly two revolute joints and one actuator, the
+under-actuated finger (docs: The model, Under-actuated fingers and passive caging) with exactly two revolute joints and one actuator, the
 tendon, whose input is normalised to [0, 1] (see :mod:`cagekit.underactuated`)::
 
     finger:

@@ -1,4 +1,4 @@
-"""Immutable models of planar joints, fingers and hands (conventions: SPEC section 1).
+"""Immutable models of planar joints, fingers and hands (conventions: the documentation (The model, Fingers, joints and set points)).
 
 Hand frame: origin at the palm centre, x along the palm, y out of the palm toward the object.
 A finger is described as a *right* finger; a left finger is its mirror image about the y axis, so
@@ -85,7 +85,7 @@ class Coupling:
     joint, so closing the joints by (theta_p, theta_d) from their open stops takes up the tendon
     excursion ``e = r_p theta_p + r_d theta_d``; each joint has a torsion spring at rest at its open
     stop.  A back-drivable motor pulls the tendon with at most ``tension`` (its torque over the spool
-    radius, tau K in the notation of SPEC section 2).  The physics is in
+    radius, tau K in the notation of the documentation (The model, The energy forward model)).  The physics is in
     :mod:`cagekit.underactuated`.
 
     Attributes

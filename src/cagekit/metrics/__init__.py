@@ -1,4 +1,4 @@
-"""Manipulation metrics (SPEC section 4): the inscribed-ball manipulability radius and the design scores."""
+"""Manipulation metrics (docs: The model, The metrics): the inscribed-ball manipulability radius and the design scores."""
 
 from cagekit.metrics.ball import (inscribed_ball_radius, inscribed_ball_radius_batch, minkowski_ball_radius,
                                   minkowski_ball_radius_batch)

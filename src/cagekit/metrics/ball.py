@@ -1,4 +1,4 @@
-"""The manipulability radius: the largest origin-centred ball inside a convex hull (SPEC section 4).
+"""The manipulability radius: the largest origin-centred ball inside a convex hull (docs: The model, The metrics).
 
 For points w_1..w_N in R^d the hull's facets are <h_i, w> <= b_i; with the origin strictly inside,
 the radius is min_i b_i / |h_i|.  It is 0 when the origin is not strictly inside (on the boundary

@@ -3,7 +3,7 @@
 The radius of the largest origin-centred ball inside a convex polytope P is
 r = min over unit u of h(u), h(u) = max over p in P of u . p (the support function), clipped at 0;
 equivalently the smallest facet distance.  Only the support function is needed, so a set need not be
-listed: for a Minkowski sum P_1 + ... + P_m, h = h_1 + ... + h_m (SPEC section 4) is evaluated from
+listed: for a Minkowski sum P_1 + ... + P_m, h = h_1 + ... + h_m (docs: The model, The metrics) is evaluated from
 the summands, never from the n_1 * ... * n_m sums.
 
 Algorithm (exact up to the tolerance ``tol = tol_rel * scale``, scale the largest support norm):
@@ -572,7 +572,7 @@ def _edge_flip(px, py, ax, ay, bx, by):
 
 @nb.njit(cache=True)
 def pose_strengths(PA, PB, q, index, diameter, contain, px, py, tol, need, s):
-    """Cage strengths s[i] of every hand input at pose q: the cage strength of SPEC section 3
+    """Cage strengths s[i] of every hand input at pose q: the cage strength of the documentation (The model, Caging and the cage strength)
     (L_open as in :mod:`cagekit.caging.kernels`), optionally contained (0 unless the object's reference
     point lies inside the grasp polygon).
 

@@ -1,4 +1,4 @@
-"""Design scores (SPEC section 4): manipulability, caging manipulability, H_O, H and M_avg.
+"""Design scores (docs: The model, The metrics): manipulability, caging manipulability, H_O, H and M_avg.
 
 At a valid pose q of a field, each hand input theta gives one generalised force
 w_q,theta = -grad_q U*(theta, q) (:attr:`EnergyField.finger_gradients`, summed over the fingers).
@@ -21,7 +21,7 @@ w_q,theta = -grad_q U*(theta, q) (:attr:`EnergyField.finger_gradients`, summed o
 * H_O = sum_q r_cage(q) / (U_max * Q) over the Q valid poses of object O; H = mean of H_O over the
   objects; M_avg = mean over the objects of the mean manipulability radius over their valid poses.
 
-Conventions (where SPEC is silent):
+Conventions (where the dissertation is silent):
 
 * Gradient space.  Non-circular objects (a rotational shape on a grid with several orientations) use
   3-D vectors (-dU/dx, -dU/dy, -(1 / rho) dU/dbeta): the third component is the torque as a force at
@@ -35,7 +35,7 @@ Conventions (where SPEC is silent):
 * Cage strength uses the object's diameter (:attr:`Shape.diameter`).  With ``containment=True``
   (the default) an input also needs the object's reference point inside the grasp polygon of its
   displaced configuration: an object pushed from below by curled fingertips, outside the hand, is not
-  caged however small the gap between the tips.  ``containment=False`` is SPEC's formula alone.
+  caged however small the gap between the tips.  ``containment=False`` is the documented formula alone.
 * A mirror-symmetric field (symmetric hand, object and grid) is scored on one pose of each mirror pair
   and copied to the other (:func:`mirror_partner`; exact).
 * An object with no valid pose has Q = 0 and H_O = mean radii = 0; it still counts in the means over

@@ -1,4 +1,4 @@
-"""Energy-gradient graph planning and closed-loop within-hand manipulation (SPEC section 6).
+"""Energy-gradient graph planning and closed-loop within-hand manipulation (docs: The model, Planning).
 
 * :mod:`~cagekit.planning.library`: libraries of energy maps, one per actuation input;
 * :mod:`~cagekit.planning.graph`: the graphs over the reachable grid positions (settle and gradient edges);

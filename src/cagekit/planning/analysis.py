@@ -1,4 +1,4 @@
-"""Graph analyses: strongly connected components and summed shortest-path distances (SPEC section 6).
+"""Graph analyses: strongly connected components and summed shortest-path distances (docs: The model, Planning).
 
 Within a strongly connected component every node can be reached from every other, so the object can
 be moved between any two of its positions; the sizes and locations of the largest components say

@@ -1,4 +1,4 @@
-"""The dissertation's planning setting as a built-in example (SPEC section 6).
+"""The dissertation's planning setting as a built-in example (docs: The model, Planning).
 
 A Yale OpenHand T42 manipulating cylinders of radius 18, 22 and 27 mm, in physical units (metres),
 with 100 actuation inputs: a 10 x 10 grid over the hand's two actuators.

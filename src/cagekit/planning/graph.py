@@ -1,4 +1,4 @@
-"""The graphs of a library (SPEC section 6): gradient edges and settle edges.
+"""The graphs of a library (docs: The model, Planning): gradient edges and settle edges.
 
 Nodes are the grid positions of the reachable workspace: the library's valid poses (the object
 overlaps neither the palm nor an open finger, and every finger can reach it).  Each (node, map)

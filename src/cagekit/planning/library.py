@@ -1,4 +1,4 @@
-"""Energy-map libraries: one energy map and gradient field per actuation input (SPEC section 6).
+"""Energy-map libraries: one energy map and gradient field per actuation input (docs: The model, Planning).
 
 A library is an :class:`~cagekit.energy.field.EnergyField` over a grid of object *positions* (x, y;
 one orientation), computed for a family of actuation inputs and saved as a field file (``.npz``,
@@ -82,7 +82,7 @@ def input_family(hand, n: int = 10, family: str = "fingers") -> list[np.ndarray]
 
 def actuator_range(finger) -> tuple[np.ndarray, np.ndarray]:
     """(lo, hi) of a finger's actuator inputs: its joint ranges, or [0, 1] for a tendon-driven
-    (coupled) finger, whose single input is normalised (SPEC section 5)."""
+    (coupled) finger, whose single input is normalised (docs: The model, Under-actuated fingers and passive caging)."""
     lo = getattr(finger, "input_lo", None)
     hi = getattr(finger, "input_hi", None)
     if lo is None or hi is None:

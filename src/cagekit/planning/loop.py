@@ -1,4 +1,4 @@
-"""The closed loop (receding horizon) and goal-reaching experiments (SPEC section 6).
+"""The closed loop (receding horizon) and goal-reaching experiments (docs: The model, Planning).
 
 :func:`run_closed_loop` observes the object, stops with success when the observation is within
 ``eta`` of the goal, otherwise re-plans (:meth:`Planner.step`, given the last step's plan),

@@ -1,4 +1,4 @@
-"""Receding-horizon planners over a library's graph (SPEC section 6).
+"""Receding-horizon planners over a library's graph (docs: The model, Planning).
 
 One re-planning step goes from an observed object position to a goal; the caller executes only
 the selected input, observes again and re-plans (:mod:`cagekit.planning.loop`).  Which planner

@@ -1,4 +1,4 @@
-"""Plants the closed loop runs against: the simulated hand and object (SPEC section 6).
+"""Plants the closed loop runs against: the simulated hand and object (docs: The model, Planning).
 
 A plant holds the object's true position and offers three calls::
 

@@ -1,4 +1,4 @@
-"""Figures of the manipulation metrics (SPEC section 4).
+"""Figures of the manipulation metrics (docs: The model, The metrics).
 
 * :func:`draw_radius_map` -- the manipulability or caging-manipulability radius over the workspace
   (x, y); for non-circular objects the value shown at (x, y) is the mean over the valid orientations.

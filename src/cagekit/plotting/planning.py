@@ -1,4 +1,4 @@
-"""Figures of planning graphs (settle or gradient edges) and closed-loop plans (SPEC section 6).
+"""Figures of planning graphs (settle or gradient edges) and closed-loop plans (docs: The model, Planning).
 
 :func:`graph_figure` draws the graph of a library: the nodes shaded by degree with the three
 largest strongly connected components outlined, and the summed shortest-path distance of every

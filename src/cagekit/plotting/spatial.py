@@ -1,5 +1,5 @@
 """Figures for spatial hands: a 3-D view of a hand and a cube (commanded beside displaced fingers),
-energy slices through the 6-D field, and the ranking chart (SPEC section 8)."""
+energy slices through the 6-D field, and the ranking chart (docs: The model, Spatial hands)."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Figures of under-actuated tendon hands (SPEC section 5).
+"""Figures of under-actuated tendon hands (docs: The model, Under-actuated fingers and passive caging).
 
 * :func:`plot_free_swing`: a gripper's free-swing closing, finger poses along the path.
 * :func:`plot_closing_study`: the case study (:func:`cagekit.underactuated.casestudy.closing_study`),

@@ -1,4 +1,4 @@
-"""Physics validation in MuJoCo (SPEC section 9): MJCF export of planar hands, settling
+"""Physics validation in MuJoCo (docs: The model, Physics validation): MJCF export of planar hands, settling
 experiments against the energy model, and a physics plant for closed-loop planning.
 
 MuJoCo is the optional extra ``cagekit[sim]``.  Exporting MJCF text needs nothing but NumPy

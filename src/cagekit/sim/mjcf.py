@@ -1,4 +1,4 @@
-"""MJCF export of planar hands and objects (SPEC section 9).
+"""MJCF export of planar hands and objects (docs: The model, Physics validation).
 
 The hand lies in the horizontal plane z = 0 of the MuJoCo world (x along the palm, y out of it,
 exactly cagekit's hand frame); gravity is off.  What the export contains:
@@ -24,8 +24,8 @@ exactly cagekit's hand frame); gravity is off.  What the export contains:
 * **Servos**: each joint has a ``position`` actuator of high gain kp = tau K / deadband whose force
   is limited (``forcelimited``/``forcerange``) to the motor's: tau for a revolute joint, tau K (the
   rack force of a pinion of radius 1/K) for a prismatic one.  Beyond the deadband it is the
-  constant-torque back-drivable servo of SPEC section 2.  Joint ranges are the hard stops.
-* **Tendon-driven fingers** (a :class:`~cagekit.kinematics.model.Coupling`, SPEC section 5): no
+  constant-torque back-drivable servo of the documentation (The model, The energy forward model).  Joint ranges are the hard stops.
+* **Tendon-driven fingers** (a :class:`~cagekit.kinematics.model.Coupling`, the documentation (The model, Under-actuated fingers and passive caging)): no
   joint servos; a torsion spring at each joint (``stiffness`` k, ``springref`` at the open stop), a
   fixed tendon of length r_p theta_p + r_d theta_d (the pulleys' exact kinematics) and one
   position servo on it that can only pull (force range [0, T], T the coupling's tension): the

@@ -1,5 +1,5 @@
 """What the energy model predicts for one actuation input and start pose, for comparison with the
-physics (SPEC section 2: the object moves along -grad U and settles in a minimum).
+physics (docs: The model, The energy forward model: the object moves along -grad U and settles in a minimum).
 
 Everything is evaluated on demand for the *contact shape* of the simulation (the object inflated
 by the link radius, :func:`cagekit.sim.mjcf.contact_shape`), in the field's metric (x, y, rho beta),

@@ -1,4 +1,4 @@
-"""Spatial (3-D) hands, objects and the 6-D energy model and manipulability ranking (SPEC sections 4, 8).
+"""Spatial (3-D) hands, objects and the 6-D energy model and manipulability ranking (docs: The model, The metrics; Spatial hands).
 
 * :mod:`.model` -- DH fingers and hands; :mod:`.fk` -- vectorised forward kinematics;
   :mod:`.handfile` -- YAML hand files and the built-in library (``spatial:NAME``);

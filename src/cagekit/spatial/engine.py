@@ -11,7 +11,7 @@ chains against solids.
   joint j's link is tested once per prefix;
 * a pose is out of reach when the solid's bounding sphere lies beyond the finger's reach from its base.
 
-Admissibility is that of the planar model (SPEC section 2, :mod:`cagekit.energy.engine`): no overlap, and
+Admissibility is that of the planar model (docs: The model, The energy forward model, :mod:`cagekit.energy.engine`): no overlap, and
 reachable from the open configuration by closing moves through free cells, each joined only when provably
 collision-free (the cells' gap bounds, :func:`_gap_grid`, exceed the largest link motion between them,
 :func:`chain_levers`).  :func:`finger_energy` has the planar contract.

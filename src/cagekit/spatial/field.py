@@ -1,4 +1,4 @@
-"""Workspace grids, 6-D energy fields and their gradients for spatial hands (SPEC sections 2, 4, 8).
+"""Workspace grids, 6-D energy fields and their gradients for spatial hands (docs: The model, The energy forward model; The metrics; Spatial hands).
 
 **Workspace.**  Object positions on a Cartesian grid centred on the palm (x, y symmetric about the palm
 centre) and raised half a cube side (the lowest layer is the object resting on the palm, z = s / 2),
@@ -20,7 +20,7 @@ undefined (the object overlaps the palm or an open finger there) the difference 
 both are, the component is NaN (the pose's vector set is then flat: radius 0).
 
 Fingers are independent and energies add, so the field keeps one energy array per finger; the hand's
-gradient set at a pose is the Minkowski sum of the fingers' sets (SPEC section 4).
+gradient set at a pose is the Minkowski sum of the fingers' sets (docs: The model, The metrics).
 """
 
 from __future__ import annotations

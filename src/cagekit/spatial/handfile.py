@@ -1,4 +1,4 @@
-"""Spatial hand files (YAML) and the built-in spatial hands (SPEC section 8).
+"""Spatial hand files (YAML) and the built-in spatial hands (docs: The model, Spatial hands).
 
 A spatial hand file, in the style of the planar ones::
 

@@ -1,4 +1,4 @@
-"""The 6-D manipulability radius, M_avg and the ranking of spatial hands (SPEC sections 4, 8).
+"""The 6-D manipulability radius, M_avg and the ranking of spatial hands (docs: The model, The metrics; Spatial hands).
 
 At a valid workspace pose q each hand input gives one generalised force w (6-D: three forces and three
 torques over rho, :mod:`cagekit.spatial.field`).  The fingers are independent, so the hand's set is the
@@ -33,7 +33,7 @@ from cagekit.metrics.ball import RANK_TOL, TOL_BALL, hull_vertices
 __all__ = ["minkowski_radius", "pose_sets", "field_radii", "ObjectResult", "HandResult", "rank_hands",
            "hand_m_avg", "DEFAULT_OBJECTS"]
 
-#: The objects of the ranking: cubes (SPEC section 8), side 0.3 of the normalised finger length.
+#: The objects of the ranking: cubes (docs: The model, Spatial hands), side 0.3 of the normalised finger length.
 DEFAULT_OBJECTS = ("cube:side=0.3",)
 
 

@@ -1,4 +1,4 @@
-"""Immutable models of spatial (3-D) fingers and hands, Denavit-Hartenberg chains (SPEC sections 1, 8).
+"""Immutable models of spatial (3-D) fingers and hands, Denavit-Hartenberg chains (docs: The model, Fingers, joints and set points; Spatial hands).
 
 **Hand frame.**  Origin at the palm centre, the palm in the x-y plane, z out of the palm toward the
 object (objects live at z > 0).

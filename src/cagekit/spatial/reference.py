@@ -1,4 +1,4 @@
-"""Reference solver for spatial fingers: the minimum-energy program of SPEC section 2 solved directly.
+"""Reference solver for spatial fingers: the minimum-energy program of the documentation (The model, The energy forward model) solved directly.
 
 As the planar reference (:mod:`cagekit.energy.reference`): for one finger, set point and object pose,
 

@@ -1,4 +1,4 @@
-"""Under-actuated, tendon-driven fingers (SPEC section 5).
+"""Under-actuated, tendon-driven fingers (docs: The model, Under-actuated fingers and passive caging).
 
 * :mod:`~cagekit.underactuated.tendon`: free swing, tendon excursion, the unobstructed rest,
   constructors of coupled fingers and passive hands;

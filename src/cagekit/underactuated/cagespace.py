@@ -6,7 +6,7 @@ be on its free-swing path, so a hand configuration is the pair of proximal angle
 circle of radius r:
 
 * **Caging configurations** (:func:`caging_configurations`): the configurations whose grasp polygon
-  cages the circle, the test of SPEC section 3 as :meth:`cagekit.caging.CageGeometry.caged` states
+  cages the circle, the test of the documentation (The model, Caging and the cage strength) as :meth:`cagekit.caging.CageGeometry.caged` states
   it: the circle fits inside (L_obj >= 2 r, largest inscribed circle) and cannot pass the opening
   (L_open < 2 r).  A property of the configuration alone.
 * **Object-contact space** (:func:`contact_space`): the configurations in which the circle touches

@@ -18,7 +18,7 @@ The **low-energy region** of an input is the held poses with U* <= U*_settled + 
 finger's U_max; its centroid summarises where it lies.
 
 A caveat of the model, not of the study: admissibility is membership of the open component
-(SPEC section 2), which ignores the order in which a tendon finger closes, so at high inputs an
+(docs: The model, The energy forward model), which ignores the order in which a tendon finger closes, so at high inputs an
 object high above the palm that the free swing would hit can be circumvented (the distal link
 curls first and the finger passes under it) and then counts as untouched.
 """

@@ -1,8 +1,8 @@
-r"""Energy model of tendon-driven, under-actuated fingers (SPEC sections 2 and 5).
+r"""Energy model of tendon-driven, under-actuated fingers (docs: The model, The energy forward model; Under-actuated fingers and passive caging).
 
 **Derivation.**  A coupled finger (:class:`~cagekit.kinematics.model.Coupling`) has joint closings
 x = (x_p, x_d) from its open stops, one tendon of excursion e(x) = r_p x_p + r_d x_d, torsion
-springs Q(x) = k_p x_p^2 / 2 + k_d x_d^2 / 2 and one motor.  As in SPEC section 2 the motor is
+springs Q(x) = k_p x_p^2 / 2 + k_d x_d^2 / 2 and one motor.  As in the documentation (The model, The energy forward model) the motor is
 position controlled and back-drivable: commanded to reel in the tendon to the excursion
 S = u e_max (u in [0, 1] the normalised input, e_max = r_p span_p + r_d span_d the full travel,
 :func:`~cagekit.underactuated.tendon.tendon_range`), a load can push it back to a position a <= S,
@@ -13,19 +13,19 @@ closed as the reeled tendon allows, e(x) >= a.  For a fixed object the finger se
     U(x, a) = T (S - a) + Q(x),   a <= S,  a <= e(x)
 
 is smallest over admissible x (within the joint stops, no link overlapping the object, in the
-connected collision-free component of the open configuration: the definitions of SPEC section 2
+connected collision-free component of the open configuration: the definitions of the documentation (The model, The energy forward model)
 and :mod:`cagekit.energy.cspace`).  For given x the best motor position is a = min(S, e(x)), so
 
     f_S(x) = T max(0, S - e(x)) + Q(x)
 
 and U*(u, q) = min over admissible x of f_S(x) - min over the joint box of f_S.  The subtraction
 makes the energy the work the *object* makes the hand store: zero when the finger reaches its
-unobstructed rest without touching (SPEC section 2), positive otherwise.
+unobstructed rest without touching (docs: The model, The energy forward model), positive otherwise.
 
 **Free swing is the unobstructed minimum.**  f_S is convex (a convex hinge of a linear function
 plus a convex quadratic).  On the taut branch e = S, minimising Q gives, with multiplier lambda
 (the tendon tension), k_p x_p = lambda r_p and k_d x_d = lambda r_d: the free-swing relation
-x_d = (k_p r_d) / (k_d r_p) x_p of SPEC section 5, with the stops entering as KKT bounds exactly
+x_d = (k_p r_d) / (k_d r_p) x_p of the documentation (The model, Under-actuated fingers and passive caging), with the stops entering as KKT bounds exactly
 as in :mod:`cagekit.underactuated.tendon`.  It is the minimum as long as the tension needed does
 not exceed T; otherwise the motor stalls where the springs balance T
 (:func:`~cagekit.underactuated.tendon.unobstructed`, tested against a brute-force minimisation).
@@ -33,11 +33,11 @@ A blocked proximal link lets the tendon close the distal joint further (the fing
 object pushing the finger open back-drives the motor (energy T per unit of excursion lost) and
 winds the springs.
 
-*A caveat of the admissible set.*  Membership of the open component (SPEC section 2) ignores the
+*A caveat of the admissible set.*  Membership of the open component (docs: The model, The energy forward model) ignores the
 order in which the joints close.  A fully actuated finger can choose that order; a tendon finger
 cannot, so at high inputs a configuration that the free swing would only reach by passing through
 the object, but that the component joins to the open one another way (the distal link curled
-first, the finger passing under the object), counts as reachable.  This is the SPEC model, kept as
+first, the finger passing under the object), counts as reachable.  This is the documented model, kept as
 is; a history-dependent variant (following the minimum as u grows) would be a different model.
 
 **Solvers.**  The admissible set does not depend on the input, so per pose the fast engine

@@ -1,4 +1,4 @@
-"""Passive caging: how often does simply closing a tendon hand cage a circle?  (SPEC section 5.)
+"""Passive caging: how often does simply closing a tendon hand cage a circle?  (Docs: The model, Under-actuated fingers and passive caging.)
 
 The hand has two identical coupled fingers (:func:`~cagekit.underactuated.tendon.tendon_hand`),
 bases at x = +-p_w / 2, closing along their free-swing path.  A circle of radius r is held fixed at a
@@ -16,7 +16,7 @@ starting position; each finger closes until it first touches it (the search of
   the fingers touch beyond the bottleneck (say, held from below by one finger while the other's
   tip nears that finger's base) lies inside it but escapes freely.
 * **A finger that reaches its stop without touching** (it swept past the whole circle) gives no
-  cage at that point: SPEC section 5 scores the configuration "at the moment both fingers touch",
+  cage at that point: the documentation (The model, Under-actuated fingers and passive caging) scores the configuration "at the moment both fingers touch",
   and there is none.  The variant that scores the final configuration anyway
   (``require_contact=False``: the finger stays at its stop, same test) was considered, but a finger
   at its proximal stop lies along the palm with its distal link below it, so it cannot help enclose
@@ -72,7 +72,7 @@ __all__ = ["PassiveGrid", "PassiveDesign", "PASSIVE_TABLE", "DEFAULT_RADII", "pa
            "passive_designs", "passive_config", "passive_cage_score", "passive_cage_scores", "score_passive",
            "score_passive_many", "passive_contact_times", "passive_cage_quality", "passive_cage_map"]
 
-#: The design sweep of SPEC section 5 (normalised to unit finger length; l_d = 1 - l_p).
+#: The design sweep of the documentation (The model, Under-actuated fingers and passive caging) (normalised to unit finger length; l_d = 1 - l_p).
 PASSIVE_TABLE = {
     "r_p": (0.10,),
     "r_d": tuple(float(v) for v in np.linspace(0.075, 0.15, 10)),
@@ -140,7 +140,7 @@ class PassiveDesign:
 
 
 def passive_design_space(table: dict | None = None) -> list[PassiveDesign]:
-    """The 40,000 designs of the SPEC table, in a stable order with stable ids.
+    """The 40,000 designs of the dissertation's table (docs: The model, Under-actuated fingers and passive caging), in a stable order with stable ids.
 
     Order: nested loops in the table's order, the last fastest: r_p, r_d, k_p, k_d, l_p, p_w (so
     index = ((i_rd * 20 + i_kd) * 20 + i_lp) * 10 + i_pw for the default table).  The id spells
@@ -691,7 +691,7 @@ def passive_cage_scores(designs, radii=DEFAULT_RADII, grid: PassiveGrid | None =
         Circle radii (the score averages over them).
     grid : PassiveGrid, optional
     require_contact : bool
-        A point cages only if both fingers touch the circle (default, SPEC); False also scores a
+        A point cages only if both fingers touch the circle (default, the documented rule); False also scores a
         closing in which a finger reached its stop untouched (module docstring).
     parallel : bool
         Spread the designs over Numba's threads (set False inside a process pool of one thread per

@@ -2,7 +2,7 @@
 
 A coupled finger (:class:`~cagekit.kinematics.model.Coupling`) has a proximal and a distal
 revolute joint; write x_p = theta_p - lo_p and x_d = theta_d - lo_d for the closing of each joint
-from its open stop (the distal angle is relative to the proximal link, SPEC section 1).  One
+from its open stop (the distal angle is relative to the proximal link, the documentation (The model, Fingers, joints and set points)).  One
 tendon wraps a pulley of radius r_p at the proximal joint and r_d at the distal one, so closing
 takes up the tendon excursion
 
@@ -10,7 +10,7 @@ takes up the tendon excursion
 
 and a torsion spring at each joint (stiffness k_p, k_d, at rest at the open stop) opens it.
 
-**Free swing** (SPEC section 5).  With nothing touching the finger, moment balance at each joint
+**Free swing** (docs: The model, Under-actuated fingers and passive caging).  With nothing touching the finger, moment balance at each joint
 under tendon tension T gives T r_p = k_p x_p and T r_d = k_d x_d, so the distal closing follows the
 proximal one,
 
@@ -62,7 +62,7 @@ def free_swing(theta_p, ratio, distal_max: float = math.pi / 2, theta_rest: floa
     """Free-swing distal angle (relative to the proximal link) for proximal angles ``theta_p``.
 
     ``theta_d = min(ratio * (theta_p - theta_rest), distal_max)`` with ``ratio = (k_p r_d) / (k_d r_p)``
-    (SPEC section 5 writes the absolute distal angle, ``theta_p`` plus this).  Broadcasts.
+    (the documentation, The model, Under-actuated fingers and passive caging, writes the absolute distal angle, ``theta_p`` plus this).  Broadcasts.
     """
     t = np.asarray(theta_p, dtype=float)
     return np.minimum(np.asarray(ratio, dtype=float) * (t - theta_rest), distal_max)

@@ -1,4 +1,4 @@
-# T42b: a two-link under-actuated finger opposite a one-link thumb, one servo each (SPEC section 5;
+# T42b: a two-link under-actuated finger opposite a one-link thumb, one servo each (docs: The model, Under-actuated fingers and passive caging;
 # the hand of the dissertation's case study).  The finger is t42's right finger (0.63 / 0.37 links,
 # tendon-driven, input in [0, 1]); the thumb is one rigid link of the full finger length, on its own
 # position-controlled servo (input: its joint angle, rad, as for any fully actuated joint), mirrored

@@ -1,5 +1,5 @@
 # Fully actuated two-finger, two-link hand in the proportions of the Yale OpenHand T42.
-# Links are 0.63 and 0.37 of the finger length (the T42's proximal/distal split, SPEC section 8);
+# Links are 0.63 and 0.37 of the finger length (the T42's proximal/distal split, the documentation (The model, Spatial hands));
 # the finger bases sit 0.25 either side of the palm centre (a palm of width 0.5 finger lengths).
 # Each joint has its own position-controlled, back-drivable motor of unit torque.
 name: t42f

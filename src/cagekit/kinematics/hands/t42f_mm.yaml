@@ -16,7 +16,7 @@
 # * distal link 37.5 mm, joint axis to the axis of the rounded fingertip: finger_pp_B_t42.STEP has its joint
 #   axis at z = 0 and the fingertip rounded about an axis parallel to it at z = -37.5 (y = 1.475); the tip
 #   surface itself reaches about 43.5 mm from the joint.  62.5 / 37.5 is the 0.63 / 0.37 split of
-#   SPEC section 8 (and of builtin:t42f) on a 100 mm finger.
+#   the documentation (The model, Spatial hands) (and of builtin:t42f) on a 100 mm finger.
 # * proximal pivots 60 mm apart (palm_width 0.060): the finger mount c1_t42.STEP, which is modelled in hand
 #   coordinates (it fits the notches of the top plate a1_p_t42.STEP, centred on the hand axis, to 0.075 mm),
 #   has its 6.5 mm pivot bore coaxial with its 9 mm-radius ear roundings 30.000 mm from the hand axis, and

@@ -1,4 +1,4 @@
-# Wonik (SimLab) Allegro Hand, right hand, 16 actuators (SPEC section 8: fingers 1-3 = R 0 pi/2 0 0;
+# Wonik (SimLab) Allegro Hand, right hand, 16 actuators (docs: The model, Spatial hands: fingers 1-3 = R 0 pi/2 0 0;
 # R 0.54; R 0.384; R 0.387; thumb = R 0.621 0 0 0; R 0 -pi/2 0 0; R 0.514; R 0.387).  Lengths are in
 # units of 100 mm (0.54 = the 54 mm proximal link).
 # Source checked: SimLab allegro_hand_description_right.urdf (github.com/simlabrobotics/allegro_hand_ros,

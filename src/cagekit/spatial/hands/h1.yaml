@@ -1,4 +1,4 @@
-# H1, one of the dissertation's new designs (SPEC section 8: fingers 1, 2 = R 0 pi/2 0 0;
+# H1, one of the dissertation's new designs (docs: The model, Spatial hands: fingers 1, 2 = R 0 pi/2 0 0;
 # The palm links (a swivel arm under the palm, a slider running in it) are marked collide: false: they
 # move the finger but are part of the palm, which objects rest on.
 # P 0 pi/2 0.5 -pi/2; R 0.5 0 0 0; finger 3 = P 0 pi/2 0.5 0; R 0.5 0 0 0).

@@ -1,8 +1,8 @@
-# H2, one of the dissertation's new designs (SPEC section 8: fingers 1-4 = P 0 pi/2 0.5 0; R 0.5 0 0 0).
+# H2, one of the dissertation's new designs (docs: The model, Spatial hands: fingers 1-4 = P 0 pi/2 0.5 0; R 0.5 0 0 0).
 # The palm links (a swivel arm under the palm, a slider running in it) are marked collide: false: they
 # move the finger but are part of the palm, which objects rest on.
 # Four fingers on the sides of a square palm, each a slider that runs along the palm toward the centre
-# (the proximal prismatic joint is part of the palm: range [0, 0.5], the palm half-width, SPEC section 7)
+# (the proximal prismatic joint is part of the palm: range [0, 0.5], the palm half-width, the documentation (Planar design study))
 # carrying one revolute link.  Placement: bases at the middle of the four palm edges (+-0.5 on x and y),
 # opposite fingers facing each other; frame 0 has z along the slide (toward the centre) and x up, so the
 # link stands up at 0 and closes toward the centre (range [-pi/2, pi/2]: from flat outward to flat

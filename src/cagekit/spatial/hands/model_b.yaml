@@ -1,11 +1,11 @@
-# Model B, the dissertation's own hand (SPEC section 8: fingers 1, 2 = P 0 pi/2 0.33 0; R 0.33; R 0.33;
+# Model B, the dissertation's own hand (docs: The model, Spatial hands: fingers 1, 2 = P 0 pi/2 0.33 0; R 0.33; R 0.33;
 # The palm links (a swivel arm under the palm, a slider running in it) are marked collide: false: they
 # move the finger but are part of the palm, which objects rest on.
 # fingers 3, 4 = R 0.25 pi/2 0 0; R 0.6; R 0.4).  The physical Model B: 80 mm palm, two opposing
 # prismatic fingers (72 mm proximal, 46 mm distal links), two coupled abduction fingers rotating 30
 # degrees about the palm axis (57 mm, 46 mm links), eleven Dynamixel XL-320 servos.  The table's
 # normalised links are used.  Placement: fingers 1, 2 slide toward each other along x from the palm
-# edges at x = +-0.33 (slide range [0, 0.33], the palm half-width, SPEC section 7), their first link
+# edges at x = +-0.33 (slide range [0, 0.33], the palm half-width, the documentation (Planar design study)), their first link
 # standing up at 0 and closing toward the centre (range [-pi/2, pi/2]); fingers 3, 4 face each other
 # along y on the palm circle of radius 0.25 (the 0.25 link, as in model_qf), their spread +-15 degrees
 # (30 degrees in all) about the opposed position.  Here each spread joint has its own actuator (12 in

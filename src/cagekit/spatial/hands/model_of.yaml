@@ -1,4 +1,4 @@
-# Yale OpenHand Model O, fully actuated (SPEC section 8: fingers 1, 2 = R 0.403 pi/2 0 0; R 0.63;
+# Yale OpenHand Model O, fully actuated (docs: The model, Spatial hands: fingers 1, 2 = R 0.403 pi/2 0 0; R 0.63;
 # R 0.37; finger 3 = R 0.63; R 0.37).  Source: Ma & Dollar; the Model O is the open-source
 # three-finger hand in the style of the Barrett / iRobot-Harvard-Yale hands: finger 3 fixed, fingers
 # 1 and 2 rotating about the palm normal from beside each other (opposing finger 3) to facing each other.

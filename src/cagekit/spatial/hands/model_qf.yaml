@@ -1,4 +1,4 @@
-# Yale OpenHand Model Q, fully actuated (SPEC section 8: fingers 1, 2 = R 0.6; R 0.4; fingers 3, 4 =
+# Yale OpenHand Model Q, fully actuated (docs: The model, Spatial hands: fingers 1, 2 = R 0.6; R 0.4; fingers 3, 4 =
 # The palm links (a swivel arm under the palm, a slider running in it) are marked collide: false: they
 # move the finger but are part of the palm, which objects rest on.
 # R 0.25 pi/2 0 0; R 0.6; R 0.4).  Source: Yale OpenHand Model Q (four fingers on a square palm: one

@@ -1,4 +1,4 @@
-# Yale OpenHand T42, fully actuated (SPEC section 8: fingers 1, 2 = R 0.63 0 0 0; R 0.37 0 0 0).
+# Yale OpenHand T42, fully actuated (docs: The model, Spatial hands: fingers 1, 2 = R 0.63 0 0 0; R 0.37 0 0 0).
 # Source: Ma & Dollar, "Yale OpenHand Project" (T42: two opposed two-link fingers on a flat palm);
 # link split from the dissertation's table.  Placement: the two fingers face each other across the
 # palm along x, bases at x = +-0.25 (a palm 0.5 finger lengths wide, as the planar builtin:t42f);

@@ -25,7 +25,7 @@ joined by joints (URDF form: the child link frame is ``parent link frame @ origi
 6. **Fingertip**: the point of the leaf link's collision geoms farthest from its joint anchor, each geom
    taken as its axis segment (capsule, cylinder: its two ends; sphere: its centre; box: its centre +- its
    half-size along its axis most aligned with the link).  The capsule's radius covers the rest.
-7. **Hand frame** (SPEC section 8: palm in the x-y plane, z toward the object): from the palm's largest
+7. **Hand frame** (docs: The model, Spatial hands: palm in the x-y plane, z toward the object): from the palm's largest
    collision box: z along its thinnest axis, toward the side where the fingertips are with every joint at
    its upper limit; origin at the centre of that face; x the box's in-plane axis nearest the direction to the mean
    finger base, pointing to it; the palm's half-extents are the box's along x and y.  Without a palm box: the palm link frame, palm
