@@ -169,3 +169,16 @@ def test_a_store_with_no_designs_counts_as_new(tmp_path):
     store = SweepStore.create(out, "planar", {"a": 2})  # no --resume, another configuration: accepted
     store.close()
     assert read_store(out)[0]["config"] == {"a": 2}
+
+
+# --- rank spatial records its preset -----------------------------------------------------------------
+def test_rank_spatial_json_records_the_preset_for_the_report(capsys, tmp_path):
+    import json
+
+    from cagekit.cli.plot_spatial import ranking_preset
+
+    rc, out, err = run_cli(capsys, "rank", "spatial", "--hands", "t42f", "--preset", "test", "--json", "--quiet")
+    assert rc == 0, err
+    d = json.loads(out)
+    assert d["preset"] == "test" and "settings" not in d["hands"][0]  # plain --json, no --detail
+    assert ranking_preset(d) == "test"  # what report --spatial and plot spatial ranking read

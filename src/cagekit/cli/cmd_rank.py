@@ -4,7 +4,7 @@ Contract::
 
     cagekit rank spatial [--hands NAME ...] [--object SPEC ...] [--preset standard] --json
 
-prints one JSON object ``{"elapsed_s": <float>, "hands": [{"name": <str>, "actuators": <int>,
+prints one JSON object ``{"elapsed_s": <float>, "preset": <str>, "hands": [{"name": <str>, "actuators": <int>,
 "M_avg": <float>}, ...]}``, the hands sorted by M_avg (highest first; ties: fewer actuators first).
 ``--detail`` adds each hand's time, per-object pose counts and settings, and the process's peak memory.
 """
@@ -47,8 +47,8 @@ def register(subparsers) -> None:
     s.add_argument("--preset", choices=("test", "fast", "standard", "fine"), default="standard",
                    help="resolution (default standard: the whole library in about 9 minutes on two cores, the "
                         "Allegro in about 2.5; fast: a few minutes; test: seconds)")
-    s.add_argument("--json", action="store_true", help="print one JSON object: {elapsed_s, hands: [{name, actuators, M_avg}, ...]}, the "
-                   "hands sorted by M_avg (highest first)")
+    s.add_argument("--json", action="store_true", help="print one JSON object: {elapsed_s, preset, hands: [{name, actuators, "
+                   "M_avg}, ...]}, the hands sorted by M_avg (highest first)")
     s.add_argument("--detail", action="store_true", help="with --json: per-hand times, pose counts and settings")
     s.add_argument("--figure", metavar="FIG.png", help="also draw the ranking chart")
     s.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
@@ -115,10 +115,10 @@ def run_spatial(args) -> int:
         if args.detail:
             d["underactuated"] = h.underactuated
         rows.append(d)
-    out = {"elapsed_s": round(elapsed, 3), "hands": rows}
+    # The preset is recorded always (report --spatial and plot spatial ranking name it).
+    out = {"elapsed_s": round(elapsed, 3), "preset": args.preset, "hands": rows}
     if args.detail:
         out["peak_rss_mb"] = round(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024, 1)
-        out["preset"] = args.preset
         out["objects"] = objects
     if args.figure:
         from cagekit.plotting.spatial import ranking_figure, save
