@@ -202,3 +202,89 @@ def test_gradient_arrows_stay_inside_the_axes(tmp_path):
     assert np.all((tips[:, 0] >= x0) & (tips[:, 0] <= x1) & (tips[:, 1] >= y0) & (tips[:, 1] <= y1))
     top = q.XY[:, 1] == q.XY[:, 1].max()
     assert top.any() and float(q.XY[:, 1].max()) == pytest.approx(float(field.grid.y[-1]))
+
+
+# --- progress of the spatial energy slices ----------------------------------------------------------------------
+@pytest.fixture
+def fast_spatial(monkeypatch):
+    """The spatial energies replaced by zeros (the real ones take a minute): what is left is the command's own
+    work, its progress bar and its figures.  Returns the list of the stage descriptions shown."""
+    import cagekit.cli.plot_spatial as cps
+    import cagekit.spatial.engine as engine
+    import cagekit.spatial.field as sfield
+
+    def field(hand, solid, ws, inputs=None, progress=None, **kw):
+        for k in range(len(hand.fingers)):
+            if progress is not None:
+                progress(k + 1, len(hand.fingers))
+        return sfield.SpatialField(hand, solid, ws, tuple(np.asarray(i, dtype=float) for i in inputs),
+                                   tuple(np.zeros((1, ws.size, 13)) for _ in hand.fingers), 0.025)
+
+    def energy(finger, solid, poses, setpoints, **kw):
+        poses = np.asarray(poses).reshape(-1, 6)
+        return np.zeros((len(setpoints), len(poses))), np.zeros((len(setpoints), len(poses), finger.n_joints))
+
+    monkeypatch.setattr(sfield, "compute_spatial_field", field)
+    monkeypatch.setattr(engine, "finger_energy", energy)
+    shown = []
+    real = cps.Stages.doing
+    monkeypatch.setattr(cps.Stages, "doing", lambda self, what: (shown.append(what), real(self, what))[1])
+    return shown
+
+
+def test_plot_spatial_slices_shows_progress(fast_spatial, tmp_path, capsys):
+    """Before: nothing on stderr for the 1.5-2 minutes of the field."""
+    out = tmp_path / "sl.png"
+    rc, stdout, err = run_cli(capsys, "plot", "spatial", "slices", "t42f", "--out", str(out))
+    assert rc == 0, err
+    assert stdout.strip() == f"wrote {out}"
+    assert fast_spatial == ["energy field, finger 1/2", "energy field, finger 2/2", "energies along the rotations"]
+    assert "plot spatial slices: drawing" in err and "3/3" in err  # the bar's last state: every stage counted
+
+
+def test_report_spatial_shows_progress(fast_spatial, tmp_path, capsys):
+    rank = tmp_path / "rank.json"
+    rank.write_text(json.dumps({"hands": [{"name": "t42f", "actuators": 4, "M_avg": 0.02}]}))
+    rc, stdout, err = run_cli(capsys, "report", "--spatial", str(rank), "--out", str(tmp_path / "rep"))
+    assert rc == 0, err
+    assert fast_spatial[0] == "the pose where the hand stores the most energy"
+    assert fast_spatial[1:] == ["energy field, finger 1/2", "energy field, finger 2/2",
+                                "energies along the rotations"]
+    assert "report --spatial (t42f): drawing" in err and "5/5" in err
+
+
+# --- plot plan: a finger at set point 0 ------------------------------------------------------------------------
+def test_plan_figure_shows_a_finger_lying_on_the_palm(tmp_path, capsys, monkeypatch):
+    """Before: the fingers at the end were drawn in the palm's grey without markers, so a finger at set point 0
+    (lying flat along y = 0) vanished into the palm line.  Now they have their own colour, joint markers and a
+    white halo, above the palm."""
+    import cagekit.cli._figures as figures
+    from cagekit.plotting.planning import END_FINGER_STYLE
+
+    lib = tmp_path / "lib.npz"
+    rc, _, err = run_cli(capsys, "plan", "library", T42F, "--object", "circle:radius=0.2", "--inputs", "5",
+                         "--grid", "16,10", "--out", str(lib), "--quiet")
+    assert rc == 0, err
+    figs = []
+    real = figures.save_figure
+    monkeypatch.setattr(figures, "save_figure", lambda fig, path, **kw: (figs.append(fig), real(fig, path, **kw))[1])
+    rc, out, err = run_cli(capsys, "plot", "plan", str(lib), "--seed", "0", "--out", str(tmp_path / "p.png"),
+                           "--json")
+    assert rc == 0, err
+    trial = json.loads(out)
+    from cagekit.planning.library import load_library
+
+    field = load_library(lib)
+    last = field.inputs[trial["inputs"][-1]]
+    assert np.any(np.abs(field.hand.split(last)[0]) < 1e-12), "seed 0 should end with finger 1 at set point 0"
+    ax = figs[0].axes[0]
+    fingers = [ln for ln in ax.lines if ln.get_gid() == "end finger"]
+    assert len(fingers) == 2
+    palm = [ln for ln in ax.lines if ln.get_label() == "palm"]
+    assert len(palm) == 1
+    for ln in fingers:
+        assert ln.get_marker() == "o" and ln.get_color() == END_FINGER_STYLE["color"] != palm[0].get_color()
+        assert ln.get_zorder() > palm[0].get_zorder() and ln.get_path_effects()
+    flat = [ln for ln in fingers if np.allclose(ln.get_ydata(), 0.0)]
+    assert len(flat) == 1  # the open finger, on the palm line, drawn
+    assert figs[0].axes[1].get_xticks().tolist() == list(range(1, trial["steps"] + 1))

@@ -123,7 +123,8 @@ def _sweep(path: str, kind: str, option: str) -> tuple[dict, list[dict]]:
 
 def _spatial(rank_json: str, out: Path) -> tuple[dict, list[str]]:
     """The spatial section: the ranking chart, and the top hand's 3-D view and energy slices (docs: The model, Spatial hands)."""
-    from cagekit.cli.plot_spatial import _hand, _inputs, energy_slices, hand_view, ranking_from_json
+    from cagekit.cli.plot_spatial import Stages, _hand, _inputs, energy_slices, hand_view, ranking_from_json, \
+        slice_stages
     from cagekit.errors import UserError
     from cagekit.plotting.spatial import save
     from cagekit.spatial.objects import parse_solid
@@ -135,10 +136,17 @@ def _spatial(rank_json: str, out: Path) -> tuple[dict, list[str]]:
     solid = parse_solid("cube:side=0.3")
     u = _inputs(hand, None)
     fig = None
-    try:
-        fig = hand_view(hand, solid, u, _pushing_pose(hand, solid, u))
-    except UserError:
-        pass
+    # The energies of the top hand take a minute or two (a progress bar on stderr, stage by stage).
+    with Stages(f"report --spatial ({hand.name})", 2 + slice_stages(hand)) as st:
+        st.doing("the pose where the hand stores the most energy")
+        pose = _pushing_pose(hand, solid, u)
+        st.done("3-D view")
+        try:
+            fig = hand_view(hand, solid, u, pose)
+        except UserError:
+            pass
+        st.done()
+        slices = energy_slices(hand, solid, u, stages=st)
     res = (f"at the '{preset}' resolution preset" if preset else
            "preset not recorded in the JSON (written by 'cagekit rank spatial --json' without --detail; its "
            "default is 'standard')")
@@ -152,7 +160,7 @@ def _spatial(rank_json: str, out: Path) -> tuple[dict, list[str]]:
         lines += [f"The top hand, {hand.name}, with the 0.3 cube where its fingers store the most energy (each actuator "
                   "at 70% of its range):", "",
                   "![hand](spatial_hand.png)", ""]
-    save(energy_slices(hand, solid, u), out / "spatial_slices.png")
+    save(slices, out / "spatial_slices.png")
     lines += ["Energy slices through its 6-D field for that input:", "", "![slices](spatial_slices.png)", ""]
     return {"hands": rows, "top": top["name"], "preset": preset}, lines
 

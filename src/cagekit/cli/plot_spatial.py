@@ -151,8 +151,43 @@ def hand_view(hand, solid, u, pose=None):
                        title=f"{hand.name}, {solid.spec}: commanded (dashed) and displaced (solid) fingers")
 
 
-def energy_slices(hand, solid, u, orientation: int = 0):
-    """Energy slices through the 6-D field of hand input ``u`` (x-y maps per height, rotation stencil)."""
+class Stages:
+    """A progress bar of named stages on stderr (:func:`cagekit.progress.progress_bar`: count, rate, elapsed
+    time and ETA), for the spatial figures whose energies take a minute or more: ``doing(what)`` names the
+    stage being worked on, ``done()`` counts it.  Use as a context manager."""
+
+    def __init__(self, title: str, total: int, disable: bool = False):
+        from cagekit.progress import progress_bar
+
+        self.title = title
+        self.prog = progress_bar(disable)
+        self.task = self.prog.add_task(title, total=total)
+
+    def __enter__(self):
+        self.prog.start()
+        return self
+
+    def __exit__(self, *exc):
+        self.prog.stop()
+        return False
+
+    def doing(self, what: str) -> None:
+        self.prog.update(self.task, description=f"{self.title}: {what}")
+
+    def done(self, what: str | None = None) -> None:
+        self.prog.update(self.task, advance=1, **({"description": f"{self.title}: {what}"} if what else {}))
+
+
+def slice_stages(hand) -> int:
+    """How many :class:`Stages` :func:`energy_slices` counts: one per finger's field, then the rotations."""
+    return len(hand.fingers) + 1
+
+
+def energy_slices(hand, solid, u, orientation: int = 0, stages: Stages | None = None):
+    """Energy slices through the 6-D field of hand input ``u`` (x-y maps per height, rotation stencil).
+
+    ``stages``: a :class:`Stages` bar advanced once per finger's field and once for the rotations
+    (:func:`slice_stages`); the field of a four-finger hand takes a minute or two."""
     import numpy as np
 
     from cagekit.errors import UserError
@@ -164,7 +199,16 @@ def energy_slices(hand, solid, u, orientation: int = 0):
     ws = Workspace.for_hand(hand, solid, n=(7, 7, 3), n_orient=2)
     if not 0 <= orientation < len(ws.orientations):
         raise UserError(f"must be 0 to {len(ws.orientations) - 1}", source="--orientation")
-    fld = compute_spatial_field(hand, solid, ws, inputs=[uf[None] for uf in hand.split(u)])
+    n = len(hand.fingers)
+
+    def finger_done(k, _n):
+        if stages is not None:
+            stages.done()
+            stages.doing(f"energy field, finger {k + 1}/{n}" if k < n else "energies along the rotations")
+
+    if stages is not None:
+        stages.doing(f"energy field, finger 1/{n}")
+    fld = compute_spatial_field(hand, solid, ws, inputs=[uf[None] for uf in hand.split(u)], progress=finger_done)
     # rotation slices about the hand axes at the centre position, middle height
     centre = np.array([0.0, 0.0, ws.z[len(ws.z) // 2]])
     ang = np.linspace(-np.pi / 4, np.pi / 4, 25)
@@ -178,6 +222,8 @@ def energy_slices(hand, solid, u, orientation: int = 0):
     for f, uf in zip(hand.fingers, hand.split(u)):
         e, _ = finger_energy(f, solid, rot.reshape(-1, 6), uf[None])
         Er += e[0].reshape(3, len(ang))
+    if stages is not None:
+        stages.done("drawing")
     return slices_figure(fld, [0] * len(hand.fingers), orientation=orientation, rotations=(ang, Er),
                          title=f"{hand.name}, {solid.spec}: U* of input {np.round(u, 2).tolist()}")
 
@@ -205,7 +251,8 @@ def run(args) -> int:
                 pose = np.array(v + [0.0] * (6 - len(v)))
             fig = hand_view(hand, solid, u, pose)
         else:
-            fig = energy_slices(hand, solid, u, args.orientation)
+            with Stages("plot spatial slices", slice_stages(hand)) as st:
+                fig = energy_slices(hand, solid, u, args.orientation, stages=st)
     import matplotlib.pyplot as plt
 
     try:

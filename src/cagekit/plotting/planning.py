@@ -20,6 +20,12 @@ __all__ = ["graph_figure", "plan_figure", "draw_nodes", "draw_component_outline"
 #: Outline colours of the three largest components.
 SCC_COLORS = ("#d62728", "#1f77b4", "#2ca02c")
 
+#: The fingers at the end of a plan: a colour apart from the palm's grey, joints marked, a white halo, drawn
+#: above the palm, so that a finger at set point 0 -- lying flat along the palm line -- still shows.
+END_FINGER_STYLE = {"color": "#7b3294", "linewidth": 2.4, "solid_capstyle": "round", "zorder": 5.5, "marker": "o",
+                    "markersize": 4.5, "markerfacecolor": "white", "markeredgecolor": "#7b3294",
+                    "markeredgewidth": 1.2}
+
 
 def _cell_edges(c: np.ndarray) -> np.ndarray:
     mid = 0.5 * (c[1:] + c[:-1])
@@ -269,8 +275,11 @@ def plan_figure(field, trial, planner, *, figsize=PLAN_FIGSIZE, dpi=120, input_m
 
         i, j = graph.nearest_cell(trial.final)
         cfg = field.displaced(steps[-1].plan.input)[0, i, j, 0]
-        style = {"color": "0.25", "linewidth": 2.4, "solid_capstyle": "round", "zorder": 5, "alpha": 0.8}
-        draw_hand(ax, field.hand, cfg, style=style)
+        from matplotlib import patheffects
+
+        for line in draw_hand(ax, field.hand, cfg, style=END_FINGER_STYLE):
+            line.set_gid("end finger")
+            line.set_path_effects([patheffects.Stroke(linewidth=5.0, foreground="white"), patheffects.Normal()])
     handles = [
         Line2D([], [], color="#ff7f0e", linewidth=4.5, alpha=0.55, label="first plan"),
         Line2D([], [], color=cmap(0.5), linewidth=1.0, label="re-plans (colour = step)"),
@@ -284,7 +293,8 @@ def plan_figure(field, trial, planner, *, figsize=PLAN_FIGSIZE, dpi=120, input_m
         Line2D([], [], linestyle="none", marker="*", markersize=13, color="gold", markeredgecolor="black",
                label="goal" + (" (circle: eta)" if eta else "")),
         Line2D([], [], color="0.35", linestyle=(0, (4, 2)), label="object at the end"),
-        Line2D([], [], color="0.25", linewidth=2.4, alpha=0.8, label="fingers at the end (last input)"),
+        Line2D([], [], **{k: v for k, v in END_FINGER_STYLE.items() if k not in ("zorder", "solid_capstyle")},
+               label="fingers at the end (last input)"),
     ]
     ax.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.1), fontsize=8, framealpha=0.92,
               ncol=4)
@@ -307,6 +317,8 @@ def plan_figure(field, trial, planner, *, figsize=PLAN_FIGSIZE, dpi=120, input_m
 
     axd.xaxis.set_major_locator(MaxNLocator(integer=True))
     axa.xaxis.set_major_locator(MaxNLocator(integer=True))
+    if 0 < len(steps) <= 12:
+        axa.set_xticks(ks)  # one tick per step (the integer locator gives 0.45, 0.6, ... for a single step)
     axd.set_xlabel("step")
     axd.set_ylabel("distance to goal (true, normalised length)")
     axd.grid(True, alpha=0.3)
