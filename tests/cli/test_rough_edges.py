@@ -182,3 +182,42 @@ def test_rank_spatial_json_records_the_preset_for_the_report(capsys, tmp_path):
     d = json.loads(out)
     assert d["preset"] == "test" and "settings" not in d["hands"][0]  # plain --json, no --detail
     assert ranking_preset(d) == "test"  # what report --spatial and plot spatial ranking read
+
+
+# --- the default field grid has an x = 0 column ---------------------------------------------------------
+SQUEEZE = "--setpoint=2.4435,0.6981,2.4435,0.6981"  # symmetric: both fingers press the circle onto the palm
+
+
+def test_a_symmetric_set_point_settles_on_the_axis_of_the_default_grid(capsys, tmp_path):
+    import json
+
+    rc, out, err = run_cli(capsys, "plot", "field", T42F, "--object", CIRCLE, SQUEEZE, "--per-joint", "2",
+                           "--out", str(tmp_path / "f.png"), "--json")
+    assert rc == 0, err
+    d = json.loads(out)
+    assert abs(d["pose"][0]) < 1e-12 and d["held"] is True  # was x = -0.0326 on 24 columns
+    assert d["pose"][1] == pytest.approx(1 / 6)
+
+
+def test_field_default_grid_is_25_by_12_and_the_scores_keep_24_by_12(capsys, tmp_path):
+    import json
+
+    import numpy as np
+
+    from cagekit.design.planar import study_grid
+    from cagekit.energy.field import PoseGrid, load_field
+    from cagekit.geometry.shapes import parse_object
+    from cagekit.kinematics.handfile import load_hand
+
+    hand, disc = load_hand(T42F), parse_object(CIRCLE)
+    g = PoseGrid.default(hand, disc)
+    assert g.shape == (25, 12, 1) and np.min(np.abs(g.x)) < 1e-12
+    d = json.loads(run_cli(capsys, "field", T42F, "--object", CIRCLE, "--per-joint", "2", "--quiet", "--json",
+                           "--out", str(tmp_path / "f.npz"))[1])
+    assert d["poses"] == 25 * 12 and load_field(tmp_path / "f.npz").grid.shape == (25, 12, 1)
+    assert study_grid(disc).shape == (24, 12, 1)  # the design study's grid is the dissertation's
+    import inspect
+
+    from cagekit.metrics.scores import hand_scores
+
+    assert inspect.signature(hand_scores).parameters["nx"].default == 24

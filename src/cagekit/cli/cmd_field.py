@@ -31,7 +31,8 @@ def register(subparsers) -> None:
     )
     p.add_argument("hand", metavar="HAND", help=HAND_HELP)
     p.add_argument("--object", required=True, metavar="SPEC", help=OBJECT_HELP)
-    p.add_argument("--nx", type=int, default=24, help="positions across the palm (default 24)")
+    p.add_argument("--nx", type=int, default=25, help="positions across the palm (default 25: odd, so that x = 0, "
+                   "the axis of a symmetric hand, is a column)")
     p.add_argument("--ny", type=int, default=12, help="positions out of the palm (default 12)")
     p.add_argument("--nbeta", type=int, default=6,
                    help="object orientations over one symmetry period (default 6; circles always use 1; "

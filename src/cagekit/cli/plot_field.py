@@ -52,7 +52,8 @@ def register(subparsers) -> None:
     p.add_argument("--no-arrows", action="store_true", help="leave out the gradient arrows")
     p.add_argument("--per-joint", type=int, default=10, metavar="N",
                    help="with --object: set points per joint of the library that sets the valid poses (default 10)")
-    p.add_argument("--nx", type=int, default=24, help="with --object: positions across the palm (default 24)")
+    p.add_argument("--nx", type=int, default=25, help="with --object: positions across the palm (default 25: odd, so "
+                   "that x = 0, the axis of a symmetric hand, is a column)")
     p.add_argument("--ny", type=int, default=12, help="with --object: positions out of the palm (default 12)")
     p.add_argument("--nbeta", type=int, default=6, help="with --object: orientations (default 6; circles: 1; 1 or >= 3)")
     p.add_argument("--out", required=True, metavar="FIG.png", help="where to write the figure")

@@ -60,11 +60,18 @@ class PoseGrid:
                 f"beta={_array_summary(self.beta)})")
 
     @staticmethod
-    def default(hand: Hand, shape: Shape, nx: int = 24, ny: int = 12, nbeta: int = 6) -> "PoseGrid":
-        """The grid in front of the hand used throughout (docs: Planar design study: 24 x 12 positions).
+    def default(hand: Hand, shape: Shape, nx: int = 25, ny: int = 12, nbeta: int = 6) -> "PoseGrid":
+        """The grid in front of the hand, 25 x 12 positions by default (the design study's is 24 x 12, see
+        the docs' page Planar design study).
 
         x spans +-(largest |base x| + half a finger length), y spans (0, one finger length]; beta takes
         ``nbeta`` orientations over one symmetry period (one orientation for circles).
+
+        The default ``nx`` is odd so that x = 0, the mirror axis of a symmetric hand, is a column: with
+        the 24 columns of the dissertation's grid the nearest are at x = +-0.03 (t42f), and a symmetric
+        set point's object settles half a step off the axis.  The scores keep the dissertation's
+        24 x 12: :func:`cagekit.metrics.scores.hand_scores`, ``cagekit metric`` and the planar design
+        study (:func:`cagekit.design.planar.study_grid`) pass their sizes explicitly.
 
         Raises
         ------
