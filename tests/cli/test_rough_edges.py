@@ -221,3 +221,25 @@ def test_field_default_grid_is_25_by_12_and_the_scores_keep_24_by_12(capsys, tmp
     from cagekit.metrics.scores import hand_scores
 
     assert inspect.signature(hand_scores).parameters["nx"].default == 24
+
+
+# --- the README's Python API snippet pushes the object ------------------------------------------------
+def test_readme_python_api_snippet_gives_energies_and_forces():
+    import re
+    from pathlib import Path
+
+    import numpy as np
+
+    text = (Path(__file__).resolve().parents[2] / "README.md").read_text()
+    section = text.split("## Python API", 1)[1]
+    code = re.search(r"```python\n(.*?)```", section, re.S).group(1)
+    ns: dict = {}
+    exec(compile(code, "README.md (Python API)", "exec"), ns)
+    field, U, w = ns["field"], ns["U"], ns["w"]
+    valid = field.valid
+    assert U.shape == (3,) + field.grid.shape
+    for k in range(3):  # each input stores energy at many valid poses (inputs 0, 1, 2 stored none)
+        assert np.count_nonzero(np.nan_to_num(U[k][valid]) > 0.1) > valid.sum() // 2
+        assert np.nanmax(np.abs(w[k][valid])) > 0.1
+    assert np.allclose(field.inputs[ns["closing"]], [[2.0944, 0.6981, 2.0944, 0.6981], [1.7453, 0.8727, 1.7453, 0.8727],
+                                                      [2.0944, 0.6981, 1.3963, 1.0472]], atol=1e-4)
