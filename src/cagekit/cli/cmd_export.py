@@ -69,7 +69,12 @@ def run_mjcf(args) -> int:
     from cagekit.cli._args import load_hand_arg, load_object_arg, parse_pose, parse_setpoint_text
     from cagekit.errors import UserError
     from cagekit.sim.mjcf import SimParams, hand_mjcf
+    from cagekit.spatial.handfile import is_spatial_ref
 
+    if is_spatial_ref(args.hand):  # cagekit.sim.spatial_mjcf
+        from cagekit.cli._spatial_sim import run_spatial_export
+
+        return run_spatial_export(args)
     if not (math.isfinite(args.friction) and args.friction >= 0):
         raise UserError(f"must be a finite number >= 0, got {args.friction}", source="--friction")
     if not (math.isfinite(args.thickness) and 0 < args.thickness < 0.5):

@@ -39,8 +39,9 @@ def register(subparsers) -> None:
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     s.add_argument("--hands", nargs="+", metavar="HAND",
-                   help="built-in spatial hand names (t42f or spatial:t42f) or spatial hand files (default: all "
-                        "built-ins)")
+                   help="built-in spatial hand names (t42f or spatial:t42f), spatial hand files, or model files "
+                        "mjcf:FILE.xml / urdf:FILE.urdf (imported, normalised to a unit finger length; see "
+                        "'cagekit import') (default: all built-ins)")
     s.add_argument("--object", action="append", metavar="SPEC",
                    help="objects: cube:side=S, box:x=X,y=Y,z=Z or sphere:radius=R; repeat for several "
                         "(default cube:side=0.3)")
@@ -77,7 +78,7 @@ def _hand_refs(names):
             raise UserError(f"{n} is a planar hand (builtin:NAME names the planar hands); rank spatial takes "
                             f"spatial hands: NAME or spatial:NAME, one of {', '.join(builtin_spatial_hands())}, "
                             f"or a spatial hand file{same}", source="--hands")
-        if n.startswith("spatial:") or n.endswith((".yaml", ".yml")):
+        if n.startswith(("spatial:", "mjcf:", "urdf:")) or n.endswith((".yaml", ".yml")):
             out.append(n)
         else:
             out.append(f"spatial:{n}")

@@ -75,7 +75,12 @@ def run(args) -> int:
     from cagekit.sim import require_mujoco
     from cagekit.sim.experiment import run_experiment
     from cagekit.sim.mjcf import SimParams
+    from cagekit.spatial.handfile import is_spatial_ref
 
+    if is_spatial_ref(args.hand):  # spatial hands with cubes (cagekit.sim.spatial_validate)
+        from cagekit.cli._spatial_sim import run_spatial_validate
+
+        return run_spatial_validate(args)
     positive_int("--seed", args.seed, 0)  # numpy seeds are >= 0
     require_mujoco()
     frictions = parse_floats(args.friction, "--friction")

@@ -55,6 +55,15 @@ def run(args) -> int:
     # The smallest figure of each kind (trajectories grow with the panels; save_figure checks the actual size).
     check_dpi(args.dpi, {"agreement": (13.5, 4.8), "trajectories": (6.4, 5.9), "frame": (12.6, 3.6)}[args.kind])
     results = [load_results(r) for r in args.results]
+    if any(r.get("kind") == "spatial" for r in results):  # cagekit.sim.spatial_validate
+        if args.kind != "agreement" or not all(r.get("kind") == "spatial" for r in results):
+            raise UserError("spatial validation results draw --kind agreement only, and not beside planar ones",
+                            source="RESULTS.json")
+        from cagekit.plotting.spatial_sim import spatial_agreement_figure
+
+        save_figure(spatial_agreement_figure(results, dpi=args.dpi), args.out, pad_inches=0.1)
+        print(f"wrote {args.out}")
+        return 0
     trials = None
     if args.trial:
         try:

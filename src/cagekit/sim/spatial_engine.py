@@ -1,0 +1,184 @@
+"""Running the spatial MJCF model (:mod:`cagekit.sim.spatial_mjcf`): :class:`SpatialSim`.
+
+The protocol is the planar ``held`` one (:mod:`cagekit.sim.engine`): place the object, the fingers open;
+close the fingers on the held object (servo commands ramped over ``close_time``, the object welded to the
+``holder`` mocap body) until they stop; release it and simulate until it rests (its speed in the field
+metric (x, y, z, rho * rotation) stays below ``rest_speed`` L/s for ``rest_time`` s) or ``max_time``.
+The first motion is the unit displacement (6-D, the field metric) when the object has first moved
+``first_move`` L.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from cagekit.sim import require_mujoco
+from cagekit.sim.mjcf import SimParams
+from cagekit.sim.spatial_mjcf import OBJECT_JOINT, joint_name, spatial_finger_length, spatial_hand_mjcf
+
+__all__ = ["SpatialSim", "SpatialRelease", "quat_to_rotvec", "pose_delta"]
+
+
+def quat_to_rotvec(q) -> np.ndarray:
+    from scipy.spatial.transform import Rotation
+
+    w, x, y, z = q
+    return Rotation.from_quat([x, y, z, w]).as_rotvec()
+
+
+def pose_delta(a, b, rho: float) -> np.ndarray:
+    """6-D difference b - a in the field metric: (dx, dy, dz, rho * rotation vector of R_b R_a^T)."""
+    from cagekit.spatial.objects import rotation_matrix, rotation_vector
+
+    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    dr = rotation_vector(rotation_matrix(b[3:]) @ rotation_matrix(a[3:]).T)
+    return np.concatenate([b[:3] - a[:3], rho * dr])
+
+
+@dataclass(frozen=True)
+class SpatialRelease:
+    """The object's motion after release: times (m,), poses (m, 6) (position, rotation vector), rested,
+    first_direction (6,) unit (NaN: never moved), contacts (finger-object, at the end), left (the object
+    left the workspace)."""
+
+    times: np.ndarray
+    poses: np.ndarray
+    rested: bool
+    first_direction: np.ndarray
+    contacts: int
+    left: bool
+
+    @property
+    def final(self) -> np.ndarray:
+        return self.poses[-1]
+
+
+class SpatialSim:
+    """A MuJoCo model of a spatial ``hand`` and ``solid`` and the settling protocol (module docstring)."""
+
+    def __init__(self, hand, solid, params: SimParams | None = None):
+        mujoco = require_mujoco()
+        self._mj = mujoco
+        self.hand, self.solid = hand, solid
+        self.params = SimParams() if params is None else params
+        self.xml = spatial_hand_mjcf(hand, solid, self.params)
+        self.model = m = mujoco.MjModel.from_xml_string(self.xml)
+        self.data = mujoco.MjData(m)
+        self.L = spatial_finger_length(hand)
+        self.rho = solid.radius
+        self.qadr = np.array([int(m.joint(joint_name(k, i)).qposadr[0]) for k, f in enumerate(hand.fingers)
+                              for i in range(f.n_joints)])
+        self.dadr = np.array([int(m.joint(joint_name(k, i)).dofadr[0]) for k, f in enumerate(hand.fingers)
+                              for i in range(f.n_joints)])
+        self.acts = np.array([int(m.actuator(f"a_{joint_name(k, i)}").id) for k, f in enumerate(hand.fingers)
+                              for i in range(f.n_joints)])
+        self.slide = np.array([m.jnt_type[m.joint(joint_name(k, i)).id] == mujoco.mjtJoint.mjJNT_SLIDE
+                               for k, f in enumerate(hand.fingers) for i in range(f.n_joints)])
+        self.lo = np.concatenate([f.lo for f in hand.fingers])
+        self.pos_adr = np.array([int(m.joint(n).qposadr[0]) for n in ("object_x", "object_y", "object_z")])
+        self.rot_adr = int(m.joint(OBJECT_JOINT).qposadr[0])
+        self.obj_dadr = np.arange(int(m.joint("object_x").dofadr[0]), int(m.joint(OBJECT_JOINT).dofadr[0]) + 3)
+        self.hold_id = int(m.equality("hold").id)
+        self.holder = int(m.body("holder").mocapid[0])
+        self.obj_geom = int(m.geom("object").id)
+        self.palm_geom = int(m.geom("palm").id)
+        px, py = hand.palm
+        self.reach = self.L + max(px, py)
+
+    def object_pose(self) -> np.ndarray:
+        d = self.data
+        return np.concatenate([d.qpos[self.pos_adr], quat_to_rotvec(d.qpos[self.rot_adr:self.rot_adr + 4])])
+
+    def place(self, pose) -> None:
+        """Reset: the object at ``pose`` (6,), the fingers open and their servos holding them there."""
+        from cagekit.sim.spatial_mjcf import _quat
+        from cagekit.spatial.objects import rotation_matrix
+
+        mj, d = self._mj, self.data
+        mj.mj_resetData(self.model, d)
+        pose = np.asarray(pose, dtype=float)
+        q = _quat(rotation_matrix(pose[3:]))
+        d.qpos[self.qadr] = self.lo
+        d.qpos[self.pos_adr] = pose[:3]
+        d.qpos[self.rot_adr:self.rot_adr + 4] = q
+        d.mocap_pos[self.holder] = pose[:3]
+        d.mocap_quat[self.holder] = q
+        d.ctrl[self.acts] = self.lo
+        d.eq_active[self.hold_id] = 0
+        mj.mj_forward(self.model, d)
+
+    def contacts(self) -> int:
+        d = self.data
+        return int(sum(1 for c in d.contact[: d.ncon] if self.obj_geom in (int(c.geom1), int(c.geom2))
+                       and self.palm_geom not in (int(c.geom1), int(c.geom2))))
+
+    def _run(self, seconds: float) -> None:
+        self._mj.mj_step(self.model, self.data, nstep=max(1, int(round(seconds / self.model.opt.timestep))))
+
+    def close(self, joints, max_time: float = 5.0, chunk: float = 0.01, still: float = 1e-3) -> float:
+        """Ramp the servo commands to the joint set points ``joints`` (n_joints,) with the object held."""
+        d = self.data
+        pose = self.object_pose()
+        d.eq_active[self.hold_id] = 1
+        c0 = d.ctrl[self.acts].copy()
+        c1 = np.asarray(joints, dtype=float)
+        ramp = max(self.params.close_time, chunk)
+        t = calm = 0.0
+        while t < max_time:
+            d.ctrl[self.acts] = c0 + (c1 - c0) * min(1.0, (t + chunk) / ramp)
+            self._run(chunk)
+            t += chunk
+            v = np.abs(d.qvel[self.dadr]) / np.where(self.slide, self.L, 1.0)
+            calm = calm + chunk if np.max(v) < still else 0.0
+            if t >= ramp and calm >= 0.05:
+                break
+        d.eq_active[self.hold_id] = 0
+        self.place_object(pose)
+        return t
+
+    def place_object(self, pose) -> None:
+        """Put the object back at ``pose`` at rest (undoes the held object's sub-micron drift)."""
+        from cagekit.sim.spatial_mjcf import _quat
+        from cagekit.spatial.objects import rotation_matrix
+
+        d = self.data
+        d.qpos[self.pos_adr] = pose[:3]
+        d.qpos[self.rot_adr:self.rot_adr + 4] = _quat(rotation_matrix(np.asarray(pose[3:], dtype=float)))
+        d.qvel[self.obj_dadr] = 0.0
+        self._mj.mj_forward(self.model, d)
+
+    def release(self, max_time: float = 8.0, chunk: float = 0.01, rest_speed: float = 1e-3, rest_time: float = 0.3,
+                first_move: float = 0.01) -> SpatialRelease:
+        start = self.object_pose()
+        times, poses = [0.0], [start]
+        window = max(1, int(round(rest_time / chunk)))
+        first = np.full(6, np.nan)
+        rested = left = False
+        t = 0.0
+        while t < max_time - 1e-12:
+            self._run(chunk)
+            t += chunk
+            q = self.object_pose()
+            times.append(t)
+            poses.append(q)
+            if np.isnan(first[0]):
+                disp = pose_delta(start, q, self.rho) / self.L
+                if np.linalg.norm(disp) >= first_move:
+                    first = disp / np.linalg.norm(disp)
+            if np.linalg.norm(q[:3]) > 2 * self.reach + self.L:
+                left = True
+                break
+            if len(poses) > window:
+                moved = np.linalg.norm(pose_delta(poses[-1 - window], q, self.rho)) / self.L
+                if moved < rest_speed * rest_time:
+                    rested = True
+                    break
+        return SpatialRelease(np.array(times), np.array(poses), rested, first, self.contacts(), left)
+
+    def settle(self, pose, joints, **kw) -> SpatialRelease:
+        """Place at ``pose``, close on the held object to ``joints``, release, simulate to rest."""
+        self.place(pose)
+        self.close(joints)
+        return self.release(**kw)

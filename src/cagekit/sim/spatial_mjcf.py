@@ -1,0 +1,205 @@
+"""MJCF export of spatial hands and solids (SPEC sections 8, 9): :func:`spatial_hand_mjcf`.
+
+The MuJoCo world is cagekit's hand frame (palm in the plane z = 0, z toward the object); gravity is off.
+
+* **Links** follow cagekit's spatial kinematics exactly: each finger is written as its general chain
+  (:func:`cagekit.spatial.chain.dh_as_chain` for DH fingers), one body per joint placed at the joint's
+  frame, the hinge / slide at the body origin along the joint axis.  A mirrored finger (y -> -y) is the
+  chain conjugated by the reflection S = diag(1, -1, 1): frames S F S, points S p, slide axes S u and
+  hinge axes -S u (a reflection reverses the sense of rotation), the same joint values.
+* **Capsules**: every link segment is a capsule of the link's radius (at least ``MIN_RADIUS`` L, as MuJoCo
+  needs a volume; the energy model's zero-radius segments are then slightly thicker); a DH slider of the
+  current extension q is a fixed capsule [0, lo] on the parent and a moving one [q - (hi - lo), q]
+  (their union is the slider when hi <= 2 lo, as in :mod:`cagekit.sim.mjcf`).  Links marked
+  ``collide: false`` are drawn but do not collide.
+* **Palm**: the plane z = 0; it and the fingers collide with the object only (the fingers are
+  independent in the energy model).
+* **Servos**: a force-limited position servo per joint, limit tau K (the energy weight), gain
+  kp = tau K / deadband, the planar export's damping and armature (:class:`cagekit.sim.mjcf.SimParams`).
+  Joints of one shared input (``shared_inputs``) each get a servo, commanded alike.
+* **Object**: a body on three slides (x, y, z) and a ball joint (box or sphere), mass m and inertia m rho^2 (rho = :attr:`Solid.radius`), the
+  viscous drag c on translations and c rho^2 on rotations (isotropic in the 6-D field metric), and a weld
+  to a mocap body ``holder`` (off by default) that holds it while the fingers close.
+* **Friction**: Coulomb ``friction`` on every object contact (elliptic cones; frictionless at 0).
+
+Units: the hand file's; L = the longest finger's reach bound and F0 = the largest tau K / L (revolute) or
+tau K (prismatic) scale the dynamics parameters as in the planar export.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from cagekit.sim.mjcf import SimParams
+
+__all__ = ["spatial_hand_mjcf", "spatial_finger_length", "spatial_force_scale", "as_chain", "MIN_RADIUS",
+           "joint_name", "OBJECT_JOINT"]
+
+#: Smallest capsule radius written, in finger lengths.
+MIN_RADIUS = 0.005
+OBJECT_JOINT = "object_rot"  # the ball joint; slides object_x, _y, _z
+_S = np.diag([1.0, -1.0, 1.0])
+
+
+def joint_name(k: int, i: int) -> str:
+    return f"f{k}_j{i}"
+
+
+def as_chain(finger):
+    """The finger as a general chain (:mod:`cagekit.spatial.chain`)."""
+    from cagekit.spatial.chain import ChainFinger, dh_as_chain
+
+    if isinstance(finger, ChainFinger):
+        return finger
+    if finger.coupling is not None:
+        from cagekit.errors import UserError
+
+        raise UserError(f"finger {finger.name!r} is tendon-driven; the spatial MJCF export covers fully actuated "
+                        "fingers only")
+    return dh_as_chain(finger)
+
+
+def spatial_finger_length(hand) -> float:
+    """L: the longest finger's chain length (sum of its joints' reach bounds)."""
+    return float(max(sum(j.reach for j in as_chain(f).joints) for f in hand.fingers))
+
+
+def spatial_force_scale(hand) -> float:
+    L = spatial_finger_length(hand)
+    return float(max(j.weight / L if j.type == "R" else j.weight for f in hand.fingers for j in f.joints))
+
+
+def _f(v: float) -> str:
+    return f"{float(v):.10g}"
+
+
+def _vec(*vs) -> str:
+    return " ".join(_f(v) for v in vs)
+
+
+def _quat(R: np.ndarray) -> np.ndarray:
+    from scipy.spatial.transform import Rotation
+
+    x, y, z, w = Rotation.from_matrix(R).as_quat()
+    return np.array([w, x, y, z])
+
+
+def _finger_xml(k: int, f, params: SimParams, L: float, acts: list, link_mass: float) -> list[str]:
+    c = as_chain(f)
+    S = _S if c.mirror else np.eye(3)
+    rmin = MIN_RADIUS * L
+    out, close = [], []
+    ind = "    "
+    for i, j in enumerate(c.joints):
+        F = c.base @ j.frame if i == 0 else j.frame
+        R, t = S @ F[:3, :3] @ S, S @ F[:3, 3]
+        u = S @ j.axis
+        r = max(c.link_radius_of(i), rmin)
+        col = 'contype="2" conaffinity="0"' if j.collide else 'contype="0" conaffinity="0"'
+        style = f'{col} friction="{_f(params.friction)} 0.005 0.0001" rgba="0.35 0.45 0.75 1"'
+        slider = j.type == "P" and j.slider and j.collide
+        if slider:  # the fixed part [0, lo] of the slider, on the parent
+            lo, hi = j.range
+            out.append(f'{ind}<geom name="f{k}_s{i}_fixed" type="capsule" fromto="{_vec(*t, *(t + lo * (R @ u)))}" '
+                       f'size="{_f(r)}" {style}/>')
+        out.append(f'{ind}<body name="f{k}_b{i}" pos="{_vec(*t)}" quat="{_vec(*_quat(R))}">')
+        I = link_mass * (0.1 * L) ** 2
+        out.append(f'{ind}  <inertial pos="0 0 0" mass="{_f(link_mass)}" diaginertia="{_vec(I, I, I)}"/>')
+        if j.type == "R":
+            out.append(f'{ind}  <joint name="{joint_name(k, i)}" type="hinge" axis="{_vec(*(-u if c.mirror else u))}" '
+                       f'range="{_vec(*j.range)}" damping="{_f(params.joint_damping * j.weight)}" '
+                       f'armature="{_f(j.weight * params.armature_time ** 2)}"/>')
+        else:
+            out.append(f'{ind}  <joint name="{joint_name(k, i)}" type="slide" axis="{_vec(*u)}" '
+                       f'range="{_vec(*j.range)}" damping="{_f(params.joint_damping * j.weight / L)}" '
+                       f'armature="{_f(j.weight * params.armature_time ** 2 / L)}"/>')
+        kp = j.weight / (params.deadband * (1.0 if j.type == "R" else L))
+        acts.append(f'<position name="a_{joint_name(k, i)}" joint="{joint_name(k, i)}" kp="{_f(kp)}" '
+                    f'kv="{_f(kp * params.servo_damping_time)}" forcelimited="true" '
+                    f'forcerange="{_vec(-j.weight, j.weight)}"/>')
+        P = c.link_points(i)
+        for m, (a, b) in enumerate(zip(P[:-1], P[1:])):
+            if np.linalg.norm(b - a) > 0:
+                out.append(f'{ind}  <geom name="f{k}_l{i}_{m}" type="capsule" fromto="{_vec(*(S @ a), *(S @ b))}" '
+                           f'size="{_f(r)}" {style}/>')
+        if slider:  # the moving part [q - (hi - lo), q]
+            out.append(f'{ind}  <geom name="f{k}_s{i}" type="capsule" fromto="{_vec(*(-(hi - lo) * u), 0, 0, 0)}" '
+                       f'size="{_f(r)}" {style}/>')
+        close.append(f"{ind}</body>")
+        ind += "  "
+    return out + close[::-1]
+
+
+def spatial_hand_mjcf(hand, solid, params: SimParams | None = None, pose=None, config=None) -> str:
+    """MJCF text of the spatial ``hand`` with ``solid`` as a free body (module docstring).
+
+    ``pose`` (6,): the object pose of the keyframe ``start`` (default: above the palm centre, one side up);
+    ``config``: per-finger joint values of the keyframe (default open).
+    """
+    params = SimParams() if params is None else params
+    L = spatial_finger_length(hand)
+    F0 = spatial_force_scale(hand)
+    rho = solid.radius
+    c = F0 / L * params.drag_time
+    m = c * params.object_time
+    acts: list = []
+    body = []
+    for k, f in enumerate(hand.fingers):
+        body += _finger_xml(k, f, params, L, acts, params.link_mass * m)
+    kind, hx, hy, hz, r = (float(v) for v in solid.params)
+    contact = f'solref="{_vec(*params.solref)}" solimp="{_vec(*params.solimp)}"'
+    fr = f'friction="{_f(params.friction)} 0.005 0.0001"'
+    cond = 'condim="1"' if params.friction == 0 else 'condim="3"'
+    geom = (f'type="box" size="{_vec(hx, hy, hz)}"' if kind == 0 else f'type="sphere" size="{_f(r)}"')
+    if pose is None:
+        pose = np.array([0.0, 0.0, float(np.max(np.abs(solid.params[1:4]))) + 0.5 * L, 0, 0, 0])
+    from cagekit.spatial.objects import rotation_matrix
+
+    pose = np.asarray(pose, dtype=float)
+    qo = _quat(rotation_matrix(pose[3:]))
+    qpos = []
+    for f, cfg in zip(hand.fingers, config if config is not None else [f.lo for f in hand.fingers]):
+        qpos += list(np.asarray(cfg, dtype=float))
+    ctrl = list(qpos)  # the servos hold the keyframe's finger configuration
+    qpos += list(pose[:3]) + list(qo)
+    px, py = hand.palm
+    reach = L + max(px, py)
+    I = m * rho ** 2
+    acts_xml = "\n    ".join(acts)
+    body_xml = "\n".join(body)
+    return f"""<mujoco model="cagekit {hand.name} + {solid.spec}">
+  <!-- Written by cagekit (cagekit.sim.spatial_mjcf).  World = cagekit's hand frame (palm z = 0, z toward the
+       object), gravity off; lengths in the hand file's units (finger length L = {_f(L)}); friction
+       {_f(params.friction)}; position servos force limited to tau K. -->
+  <compiler angle="radian" autolimits="true"/>
+  <option timestep="{_f(params.timestep)}" gravity="0 0 0" integrator="Euler" cone="elliptic"/>
+  <worldbody>
+    <light pos="0 0 {_f(4 * reach)}" dir="0 0 -1" directional="true"/>
+    <geom name="palm" type="plane" size="{_vec(reach, reach, 0.1)}" contype="2" conaffinity="0" {contact} {fr}
+          rgba="0.3 0.3 0.3 0.5"/>
+    <geom name="palm_face" type="box" pos="0 0 {_f(-0.01 * L)}" size="{_vec(px, py, 0.01 * L)}" contype="0"
+          conaffinity="0" rgba="0.3 0.3 0.3 1"/>
+{body_xml}
+    <body name="object">
+      <joint name="object_x" type="slide" axis="1 0 0" damping="{_f(c)}"/>
+      <joint name="object_y" type="slide" axis="0 1 0" damping="{_f(c)}"/>
+      <joint name="object_z" type="slide" axis="0 0 1" damping="{_f(c)}"/>
+      <joint name="{OBJECT_JOINT}" type="ball" damping="{_f(c * rho ** 2)}"/>
+      <inertial pos="0 0 0" mass="{_f(m)}" diaginertia="{_vec(I, I, I)}"/>
+      <geom name="object" {geom} contype="1" conaffinity="2" {cond} {contact} {fr} rgba="0.85 0.35 0.2 1"/>
+    </body>
+    <body name="holder" mocap="true" pos="{_vec(*pose[:3])}" quat="{_vec(*qo)}"/>
+  </worldbody>
+  <equality>
+    <!-- off by default: hold the object while the fingers close (cagekit.sim.spatial_engine) -->
+    <weld name="hold" body1="object" body2="holder" relpose="0 0 0 1 0 0 0" active="false"
+          solref="{_vec(*params.solref)}"/>
+  </equality>
+  <actuator>
+    {acts_xml}
+  </actuator>
+  <keyframe>
+    <key name="start" qpos="{_vec(*qpos)}" ctrl="{_vec(*ctrl)}" mpos="{_vec(*pose[:3])}" mquat="{_vec(*qo)}"/>
+  </keyframe>
+</mujoco>
+"""
