@@ -288,3 +288,64 @@ def test_plan_figure_shows_a_finger_lying_on_the_palm(tmp_path, capsys, monkeypa
     flat = [ln for ln in fingers if np.allclose(ln.get_ydata(), 0.0)]
     assert len(flat) == 1  # the open finger, on the palm line, drawn
     assert figs[0].axes[1].get_xticks().tolist() == list(range(1, trial["steps"] + 1))
+
+
+# --- design-space figures ----------------------------------------------------------------------------------------
+P_VALUES = [0.1, 0.2, 0.3, 0.4]
+D_VALUES = [0.1, 0.15, 0.2, 0.25, 0.3, 0.35, 0.4, 0.45, 0.5, 0.55]
+
+
+def _planar_rows():
+    return [{"id": f"RR-{p}-{d}", "params": {"topology": "RR", "p": p, "d": d, "phi": []}, "score": p * d,
+             "extra": {"H_free": p * d / 2}} for p in P_VALUES for d in D_VALUES]
+
+
+def _texts(fig):
+    from matplotlib.text import Text
+
+    fig.canvas.draw()
+    return [t for t in fig.findobj(Text) if t.get_text().strip() and t.get_visible()]
+
+
+def _overlaps(labels, renderer) -> list:
+    boxes = [(t.get_text(), t.get_window_extent(renderer)) for t in labels if t.get_text().strip()]
+    return [(a, b) for i, (a, ba) in enumerate(boxes) for b, bb in boxes[i + 1:] if ba.overlaps(bb)]
+
+
+def test_one_topology_design_space_fills_its_width():
+    """Before: three columns reserved for one topology (15.6 in wide, two thirds empty), 10 d labels of 6 pt
+    running together."""
+    from cagekit.plotting.sweep import planar_design_space
+
+    cfg = {"topologies": ["RR"], "p_values": P_VALUES, "d_values": D_VALUES, "phi_values": [0.0]}
+    fig = planar_design_space(_planar_rows(), cfg, subtitle="H normalised by the workspace (test)")
+    assert fig.get_size_inches()[0] == pytest.approx(6.6)
+    texts = _texts(fig)
+    assert min(t.get_fontsize() for t in texts) >= 8.5
+    renderer = fig.canvas.get_renderer()
+    h_axes = [ax for ax in fig.axes if ax.get_title() == "H (caging)"][0]
+    shown = [t for t in h_axes.get_xticklabels() if t.get_text()]
+    assert [t.get_text() for t in shown] == ["0.1", "0.2", "0.3", "0.4", "0.5"]  # every other of 10
+    assert _overlaps(shown, renderer) == []
+    # the art (axes) spans the figure: no empty two thirds
+    x1 = max(ax.get_position().x1 for ax in fig.axes)
+    assert x1 > 0.9
+    assert "H normalised by the workspace (test)" in fig._suptitle.get_text()
+
+
+def test_passive_design_space_text_is_readable():
+    """Before: 5-6 pt tick and axis labels on 1.25 x 1.2-inch panels."""
+    from cagekit.plotting.sweep import passive_design_space
+
+    table = {"r_p": [0.1], "k_p": [0.025], "r_d": [0.075, 0.1, 0.125], "k_d": [0.02, 0.05, 0.08],
+             "l_p": [0.3, 0.5, 0.6, 0.7], "p_w": [0.2, 0.35, 0.5, 0.65]}
+    rows = [{"params": {"r_p": 0.1, "k_p": 0.025, "r_d": rd, "k_d": kd, "l_p": lp, "l_d": 1 - lp, "p_w": pw},
+             "score": 10 * pw + lp + kd} for rd in table["r_d"] for kd in table["k_d"] for lp in table["l_p"]
+            for pw in table["p_w"]]
+    fig = passive_design_space(rows, {"table": table})
+    w, h = fig.get_size_inches()
+    assert (w, h) == (pytest.approx(1.9 * 3 + 2.4), pytest.approx(1.6 * 4 + 1.6))
+    texts = _texts(fig)
+    assert min(t.get_fontsize() for t in texts) >= 8.5
+    assert {t.get_text() for t in texts} >= {"r_d/r_p = 0.75", "p_w = 0.65", "proximal link length l_p",
+                                            "total cage score c_T"}

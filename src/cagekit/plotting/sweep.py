@@ -47,9 +47,24 @@ def _layout(rows, topology, p_vals, d_vals, phi_vals):
     return img, sub_r, sub_c, nd
 
 
-def planar_design_space(rows: list[dict], config: dict, path=None):
+#: Font sizes of the design-space figures (points): readable when the PNG is shown at its size.
+FONT = {"tick": 8.5, "label": 9.5, "title": 10.5, "block": 12.0, "suptitle": 13.0}
+
+
+def _tick_labels(values, max_labels: int = 6) -> list[str]:
+    """Labels for ``values`` with at most ``max_labels`` shown (every k-th, the others blank), so they do not
+    run together on a narrow axis."""
+    k = max(1, -(-len(values) // max_labels))
+    return [f"{v:.3g}" if i % k == 0 else "" for i, v in enumerate(values)]
+
+
+def planar_design_space(rows: list[dict], config: dict, path=None, *, title: str | None = None,
+                        subtitle: str | None = None, dpi: int = 110):
     """One block per topology: H over (p, d) (phi sub-cells for prismatic joints), the no-caging
-    analogue beside it on the same scale, and the best design drawn open.  Returns the figure."""
+    analogue beside it on the same scale, and the best design drawn open.  Returns the figure.
+
+    Blocks are laid out up to three across (one topology: one block, the figure as wide as it);
+    ``title`` replaces the default title, ``subtitle`` adds a line under it (e.g. how H is normalised)."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -58,9 +73,10 @@ def planar_design_space(rows: list[dict], config: dict, path=None):
     from cagekit.design.topologies import PlanarDesign
 
     topologies = [t for t in config["topologies"] if any(r["params"].get("topology") == t for r in rows)]
-    ncol = 3
+    ncol = max(1, min(3, len(topologies)))
     nrow = int(np.ceil(len(topologies) / ncol))
-    fig = plt.figure(figsize=(5.2 * ncol, 2.3 * nrow + 0.8), layout="constrained")
+    head = 0.9 + (0.3 if subtitle else 0.0) + (0.25 if ncol == 1 else 0.0)
+    fig = plt.figure(figsize=(6.6 * ncol, 3.1 * nrow + head), layout="constrained")
     subs = fig.subfigures(nrow, ncol, squeeze=False)
     vmax = max((r["score"] or 0.0) for r in rows) or 1.0
     vmax_f = max((r["extra"].get("H_free") or 0.0) for r in rows) or 1.0
@@ -68,36 +84,39 @@ def planar_design_space(rows: list[dict], config: dict, path=None):
         sf = subs[k // ncol][k % ncol]
         trows = [r for r in rows if r["params"].get("topology") == t]
         img, sub_r, sub_c, nd = _layout(trows, t, config["p_values"], config["d_values"], config["phi_values"])
-        axs = sf.subplots(1, 3, gridspec_kw={"width_ratios": [1, 1, 0.8]})
-        for ax, key, vm, title, cl in ((axs[0], "H", vmax, "H (caging)", "H (caging manipulability)"),
-                                       (axs[1], "H_free", vmax_f, "no caging", "H without caging")):
+        axs = sf.subplots(1, 3, gridspec_kw={"width_ratios": [1, 1, 0.7]})
+        for ax, key, vm, name, cl in ((axs[0], "H", vmax, "H (caging)", "H, caging manipulability"),
+                                      (axs[1], "H_free", vmax_f, "no caging", "H without caging")):
             m = ax.imshow(img[key], origin="lower", cmap="viridis", vmin=0, vmax=vm, aspect="auto",
                           extent=(0, nd, 0, len(config["p_values"])), interpolation="nearest")
-            cb = sf.colorbar(m, ax=ax, shrink=0.85, pad=0.02)
-            cb.ax.tick_params(labelsize=6)
-            cb.set_label(cl, fontsize=6)
-            ax.set_ylabel("p (half palm)", fontsize=7)
+            cb = sf.colorbar(m, ax=ax, shrink=0.9, pad=0.02)
+            cb.ax.tick_params(labelsize=FONT["tick"])
+            cb.set_label(cl, fontsize=FONT["label"])
             ax.set_xticks(np.arange(nd) + 0.5)
-            ax.set_xticklabels([f"{v:.2f}" for v in config["d_values"][:nd]] if nd > 1 else ["-"], fontsize=6)
+            ax.set_xticklabels(_tick_labels(config["d_values"][:nd]) if nd > 1 else ["-"], fontsize=FONT["tick"])
             ax.set_yticks(np.arange(len(config["p_values"])) + 0.5)
-            ax.set_yticklabels([f"{v:.2f}" for v in config["p_values"]], fontsize=6)
+            ax.set_yticklabels(_tick_labels(config["p_values"], 8), fontsize=FONT["tick"])
             for g in range(1, nd):
                 ax.axvline(g, color="w", lw=0.6)
             for g in range(1, len(config["p_values"])):
                 ax.axhline(g, color="w", lw=0.6)
-            ax.set_xlabel("d" + (" (phi sub-cells)" if "P" in t else ""), fontsize=7)
-            ax.set_title(title, fontsize=8)
-        axs[0].set_ylabel("p (half palm)", fontsize=7)
+            ax.set_xlabel("d" + (" (phi sub-cells)" if "P" in t else ""), fontsize=FONT["label"])
+            ax.set_title(name, fontsize=FONT["title"])
+        axs[0].set_ylabel("p (half palm)", fontsize=FONT["label"])
         best = max(trows, key=lambda r: (r["score"] if r["score"] is not None else -1.0))
         design = PlanarDesign.from_params(best["params"])
         hd = design.hand()
         draw_hand(axs[2], hd, hd.lo + 0.5 * (hd.hi - hd.lo))  # half closed: shows the chain's shape
-        axs[2].set_title(f"best H={best['score']:.3g}\n(drawn half closed)", fontsize=7)
-        sf.suptitle(t, fontsize=11, fontweight="bold")
-    fig.suptitle("Planar design space: H over half palm width p and distal length d "
-                 f"(scales shared across topologies: H to {vmax:.3g}, no-caging to {vmax_f:.3g})", fontsize=13)
+        axs[2].set_title(f"best H = {best['score']:.3g}\n(half closed)", fontsize=FONT["title"])
+        sf.suptitle(t, fontsize=FONT["block"], fontweight="bold")
+    shared = (f"scales shared across topologies: H to {vmax:.3g}, no caging to {vmax_f:.3g}" if len(topologies) > 1
+              else f"H to {vmax:.3g}, no caging to {vmax_f:.3g}")
+    if title is None:
+        title = "Planar design space: H over half palm width p and distal length d"
+        title += ("\n" if ncol == 1 else " ") + f"({shared})"
+    fig.suptitle(title + (f"\n{subtitle}" if subtitle else ""), fontsize=FONT["suptitle"])
     if path is not None:
-        fig.savefig(path, dpi=110)
+        fig.savefig(path, dpi=dpi)
     return fig
 
 
@@ -109,9 +128,13 @@ def _cell_edges(values) -> tuple[float, float]:
     return float(v[0] - step / 2), float(v[-1] + step / 2)
 
 
-def passive_design_space(rows: list[dict], config: dict, path=None):
+def passive_design_space(rows: list[dict], config: dict, path=None, *, title: str | None = None,
+                         subtitle: str | None = None, dpi: int = 110):
     """The dissertation-style grid of the passive sweep: rows palm width, columns pulley ratio
-    r_d / r_p, each panel proximal link length (x) against stiffness ratio k_d / k_p (y), colour c_T."""
+    r_d / r_p, each panel proximal link length (x) against stiffness ratio k_d / k_p (y), colour c_T.
+
+    Panels are at least 1.9 x 1.6 inches and text 8.5 pt or more; ``title`` replaces the default title,
+    ``subtitle`` adds a line under it."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -127,7 +150,7 @@ def passive_design_space(rows: list[dict], config: dict, path=None):
              int(np.argmin(abs(kd - p["k_d"]))), int(np.argmin(abs(lp - p["l_p"]))))
         img[i] = np.nan if r["score"] is None else r["score"]
     vmax = np.nanmax(img) if np.isfinite(img).any() else 1.0
-    fig, axs = plt.subplots(len(pw), len(rd), figsize=(1.25 * len(rd) + 1.5, 1.2 * len(pw) + 1.2),
+    fig, axs = plt.subplots(len(pw), len(rd), figsize=(1.9 * len(rd) + 2.4, 1.6 * len(pw) + 1.6),
                             sharex=True, sharey=True, squeeze=False, layout="constrained")
     best = max(rows, key=lambda r: r["score"] if r["score"] is not None else -1.0)
     for a in range(len(pw)):
@@ -137,14 +160,21 @@ def passive_design_space(rows: list[dict], config: dict, path=None):
                           extent=(*_cell_edges(lp), *_cell_edges(kd / kp)), interpolation="nearest")
             bp = best["params"]
             if abs(bp["p_w"] - pw[a]) < 1e-12 and abs(bp["r_d"] - rd[b]) < 1e-12:
-                ax.plot(bp["l_p"], bp["k_d"] / kp, "c*", ms=9, mec="k")
-            ax.tick_params(labelsize=5)
-            if a == 0:
-                ax.set_xlabel(f"r_d/r_p={rd[b] / rp:.2f}\nl_p", fontsize=6)
+                ax.plot(bp["l_p"], bp["k_d"] / kp, "c*", ms=12, mec="k")
+            ax.tick_params(labelsize=FONT["tick"])
+            if a == len(pw) - 1:
+                ax.set_title(f"r_d/r_p = {rd[b] / rp:.2f}", fontsize=FONT["title"])
             if b == 0:
-                ax.set_ylabel(f"p_w={pw[a]:.2f}\nk_d/k_p", fontsize=6)
-    fig.colorbar(m, ax=axs, shrink=0.6, label="total cage score c_T")
-    fig.suptitle(f"Passive caging design space ({len(rows)} designs; * best c_T = {best['score']:.4g})")
+                ax.set_ylabel(f"p_w = {pw[a]:.2f}", fontsize=FONT["title"])
+    fig.supxlabel("proximal link length l_p", fontsize=FONT["label"] + 0.5)
+    fig.supylabel("stiffness ratio k_d/k_p (rows: palm width p_w)", fontsize=FONT["label"] + 0.5)
+    cb = fig.colorbar(m, ax=axs, shrink=0.7)
+    cb.set_label("total cage score c_T", fontsize=FONT["label"] + 0.5)
+    cb.ax.tick_params(labelsize=FONT["tick"])
+    if title is None:
+        title = (f"Passive caging design space\n({len(rows)} designs; columns: pulley ratio; * best c_T = "
+                 f"{best['score']:.4g})")
+    fig.suptitle(title + (f"\n{subtitle}" if subtitle else ""), fontsize=FONT["suptitle"])
     if path is not None:
-        fig.savefig(path, dpi=100)
+        fig.savefig(path, dpi=dpi)
     return fig
