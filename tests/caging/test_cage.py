@@ -279,7 +279,9 @@ def test_cage_strength_and_quality_values():
     A, B = _box_hand(0.1)
     g = cage_geometry(A, B)
     sq = square(0.3)
-    assert_allclose(g.strength(sq), 1 - 0.1 / sq.diameter, atol=1e-12)
+    # The gap rule divides by the size that must pass the gap, the square's side (not its diagonal).
+    assert_allclose(sq.min_width, 0.3, atol=1e-12)
+    assert_allclose(g.strength(sq), 1 - 0.1 / 0.3, atol=1e-12)
     assert_allclose(g.quality(sq), 0.1 / sq.diameter, atol=1e-12)
 
 

@@ -41,7 +41,7 @@ def fields():
     return out
 
 
-def independent_sets(field, pose_index, containment=True):
+def independent_sets(field, pose_index, containment=False):
     """(plain, scaled) force sets at one pose, from the public caging API and plain NumPy."""
     hand, shape = field.hand, field.shape
     ix, iy, ib = pose_index
@@ -52,7 +52,7 @@ def independent_sets(field, pose_index, containment=True):
     plain = ga + gb
     A = finger_points(hand.fingers[0], field.finger_displaced[0][ia, ix, iy, ib])
     B = finger_points(hand.fingers[1], field.finger_displaced[1][ibb, ix, iy, ib])
-    s = cage_strength(min_opening(A, B), shape.diameter)
+    s = cage_strength(min_opening(A, B), shape.min_width)  # the gap rule: the object's smallest width
     if containment:
         pose = field.grid.poses[ix, iy, ib]
         s = s * point_in_polygon(grasp_polygon(A, B), pose[:2])
@@ -65,7 +65,7 @@ def test_radii_match_the_independent_pipeline_at_every_pose(fields, name, contai
     field = fields[name]
     sc = field_scores(field, containment=containment)
     valid = np.argwhere(field.valid)
-    assert len(valid) == sc.Q > 10
+    assert len(valid) == sc.Q_valid > 10
     for p in map(tuple, valid):
         plain, scaled = independent_sets(field, p, containment)
         assert_allclose(sc.radius[p], inscribed_ball_radius(plain), atol=1e-9)
@@ -83,17 +83,28 @@ def test_radii_match_the_independent_pipeline_at_every_pose(fields, name, contai
 @pytest.mark.parametrize("name", ["circle", "square"])
 def test_normalisation_and_means(fields, name):
     field = fields[name]
-    sc = field_scores(field)
+    sc = field_scores(field, containment=True)
     v = field.valid
     U = field.hand.u_max
     assert_allclose(U, 2 * (math.pi + math.pi / 2), atol=1e-12)  # tau = 1, ranges [0, pi] and [0, pi/2]
+    # Q is the workspace: the grid poses whose object stays above the palm (y >= object's lowest point),
+    # counted here from the grid alone; unreachable poses count 0 in the sums.
+    low = {"circle": 0.15, "square": None}[name]
+    if low is not None:
+        assert sc.Q == np.count_nonzero(field.grid.poses[..., 1] >= low - 1e-12)
+    assert sc.Q == sc.Q_workspace >= sc.Q_valid == np.count_nonzero(v) > 0
     assert_allclose(sc.H_O, np.sum(sc.cage_radius[v]) / (U * sc.Q), rtol=1e-12)
-    assert_allclose(sc.mean_radius, np.mean(sc.radius[v]), rtol=1e-12)
-    assert_allclose(sc.mean_cage_radius, np.mean(sc.cage_radius[v]), rtol=1e-12)
+    assert_allclose(sc.mean_radius, np.sum(sc.radius[v]) / sc.Q, rtol=1e-12)
+    assert_allclose(sc.mean_cage_radius, np.sum(sc.cage_radius[v]) / sc.Q, rtol=1e-12)
+    assert_allclose(sc.H_O_per_valid, np.mean(sc.cage_radius[v]) / U, rtol=1e-12)
+    per_valid = field_scores(field, containment=True, normalisation="per_valid_pose")
+    assert per_valid.Q == sc.Q_valid
+    assert_allclose(per_valid.H_O, sc.H_O_per_valid, rtol=1e-12)
+    assert_allclose(per_valid.mean_radius, np.mean(sc.radius[v]), rtol=1e-12)
     # Scaling by cage strengths in [0, 1] can only shrink the hull: r_cage <= r pose by pose.
     assert np.all(sc.cage_radius[v] <= sc.radius[v] + 1e-12)
     # Containment only removes inputs: it cannot raise r_cage.
-    loose = field_scores(field, containment=False)
+    loose = field_scores(field)  # the default: the gap rule alone
     assert np.all(sc.cage_radius[v] <= loose.cage_radius[v] + 1e-12)
     assert_allclose(loose.radius[v], sc.radius[v], atol=0)
 
@@ -135,13 +146,13 @@ def test_an_object_that_never_gets_inside_the_hand_scores_zero():
     shape = circle(0.5)
     grid = PoseGrid(np.linspace(-0.4, 0.4, 9), np.linspace(0.5, 1.0, 6), np.zeros(1))
     field = compute_field(hand, shape, grid, finger_setpoints=setpoint_grid(hand, 6), displaced=True)
-    sc = field_scores(field)
+    sc = field_scores(field, containment=True)
     assert sc.Q > 0
     for p in map(tuple, np.argwhere(field.valid)):
-        _, _, s = pose_vector_sets(field, p)
+        _, _, s = pose_vector_sets(field, p, containment=True)
         assert np.all(s == 0.0)
     assert sc.H_O == 0.0 and sc.mean_cage_radius == 0.0
-    res = hand_scores(hand, [shape], grids=[grid], per_joint=6)
+    res = hand_scores(hand, [shape], grids=[grid], per_joint=6, containment=True)
     assert res.H == 0.0
 
 
@@ -169,10 +180,13 @@ def test_hand_scores_and_the_json_contract(capsys):
         argv += ["--object", s]
     assert main(argv) == 0
     out = json.loads(capsys.readouterr().out)
-    assert list(out) == ["H", "M_avg", "U_max", "objects"]
+    assert list(out) == ["H", "M_avg", "U_max", "normalisation", "containment", "objects"]
+    assert out["normalisation"] == "workspace" and out["containment"] is False
     assert [o["object"] for o in out["objects"]] == specs
     for o in out["objects"]:
-        assert list(o) == ["object", "H_O", "Q", "mean_radius", "mean_cage_radius"]
+        assert list(o) == ["object", "H_O", "Q", "mean_radius", "mean_cage_radius", "Q_valid", "Q_workspace",
+                           "H_O_per_valid", "H_O_workspace", "normalisation"]
+        assert o["Q"] == o["Q_workspace"] >= o["Q_valid"] > 0 and o["H_O"] == o["H_O_workspace"]
         assert isinstance(o["Q"], int) and o["Q"] > 0
         assert all(isinstance(o[k], float) for k in ("H_O", "mean_radius", "mean_cage_radius"))
     assert_allclose(out["H"], np.mean([o["H_O"] for o in out["objects"]]), rtol=1e-12)

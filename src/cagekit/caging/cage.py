@@ -6,8 +6,10 @@ A configuration is given by the joint points of the two fingers, ``points_a`` (.
 conventions for crossings, the grasp polygon and the minimum opening are stated in
 :mod:`cagekit.caging.kernels`.
 
-Sizes.  The cage strength and quality divide by the object's **diameter** (:attr:`Shape.diameter`,
-its largest extent), as the documentation (The model, Caging and the cage strength) says.  The caged test asks two things of the object: it
+Sizes.  The cage strength divides by the object's **smallest width** (:attr:`Shape.min_width`: a
+circle's diameter, a square's side), the size that must pass the gap (the dissertation's gap rule); the
+cage quality of the passive-caging study divides by the diameter (:attr:`Shape.diameter`, its largest
+extent; the study's objects are circles, where the two agree).  The caged test asks two things of the object: it
 *fits* inside, ``diameter <= L_obj`` with L_obj the diameter of the largest inscribed circle of the
 grasp polygon (exact for discs, and for any centrally symmetric object, whose smallest enclosing
 circle has its diameter as diameter), and it *cannot pass* the opening, ``L_open < min_width``
@@ -171,7 +173,7 @@ class CageGeometry:
 
     def strength(self, shape) -> np.ndarray:
         """Cage strength for ``shape`` (a :class:`~cagekit.geometry.Shape`)."""
-        return cage_strength(self.l_open, shape.diameter)
+        return cage_strength(self.l_open, shape.min_width)
 
     def quality(self, shape) -> np.ndarray:
         """Cage quality c_q for ``shape``."""

@@ -25,7 +25,7 @@ def run_spatial_metric(args) -> int:
     hand = load_spatial_hand(args.hand)
     specs = [parse_solid(s, source="--object").spec for s in args.object]
     changed = [o for o, v, d in (("--nx", args.nx, 24), ("--ny", args.ny, 12), ("--nbeta", args.nbeta, 6),
-                                 ("--per-joint", args.per_joint, 10), ("--no-containment", args.no_containment,
+                                 ("--per-joint", args.per_joint, 10), ("--containment", args.containment,
                                                                       False)) if v != d]
     preset = args.preset or "standard"
     if changed:

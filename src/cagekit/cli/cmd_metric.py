@@ -54,9 +54,14 @@ def register(subparsers) -> None:
                         "1 or >= 3: with 2 the rotation derivative is degenerate)")
     p.add_argument("--per-joint", type=int, default=10, metavar="N",
                    help="set points per joint, evenly spaced over its range (default 10)")
-    p.add_argument("--no-containment", action="store_true",
-                   help="cage strength from the opening alone (SPEC's formula), also when the object lies outside "
-                        "the grasp polygon")
+    p.add_argument("--containment", action="store_true",
+                   help="also require the object inside the grasp polygon for a non-zero cage strength (a stricter "
+                        "option; default: the dissertation's gap rule, the opening against the object's smallest "
+                        "width)")
+    p.add_argument("--no-containment", action="store_true", help=argparse.SUPPRESS)  # the default since 2026-12
+    p.add_argument("--per-valid-pose", action="store_true",
+                   help="divide each object's sum of radii by the hand's own count of valid poses instead of by the "
+                        "workspace size, the grid poses free of the palm (the default, the same for every hand)")
     p.add_argument("--preset", choices=("test", "fast", "standard", "fine"), default=None,
                    help="spatial hands only: the resolution preset of 'cagekit rank spatial' (default standard: "
                         "about 40 s per object for model_b on two cores, over 2 min for the Allegro; fast: about "
@@ -64,8 +69,9 @@ def register(subparsers) -> None:
     p.add_argument("--quiet", action="store_true", help="spatial hands: no progress bar on stderr")
     p.add_argument("--json", action="store_true",
                    help="print one JSON object instead of a table: {H, M_avg, U_max, objects: [{object (the SPEC as "
-                        "typed), H_O, Q (valid poses), mean_radius, mean_cage_radius}, ...]} (spatial hands: H, H_O "
-                        "and mean_cage_radius null)")
+                        "typed), H_O, Q (the normalising pose count), Q_valid, Q_workspace, H_O_per_valid, "
+                        "H_O_workspace, mean_radius, mean_cage_radius, normalisation}, ...], normalisation, "
+                        "containment} (spatial hands: H, H_O and mean_cage_radius null)")
     p.set_defaults(func=run)
 
 
@@ -95,7 +101,10 @@ def run(args) -> int:
         check_field_memory(hand, s, nx, ny, nb, per, metric=True)
     t0 = time.perf_counter()
     try:
-        res = hand_scores(hand, shapes, nx=nx, ny=ny, nbeta=nb, per_joint=per, containment=not args.no_containment)
+        if args.containment and args.no_containment:
+            raise UserError("give one of --containment and --no-containment", source="--containment")
+        res = hand_scores(hand, shapes, nx=nx, ny=ny, nbeta=nb, per_joint=per, containment=args.containment,
+                          normalisation="per_valid_pose" if args.per_valid_pose else "workspace")
     except MemoryError as exc:
         raise memory_error(exc) from None
     elapsed = time.perf_counter() - t0
@@ -106,8 +115,11 @@ def run(args) -> int:
     print(f"{hand.name}: H = {res.H:.6g}, M_avg = {res.M_avg:.6g}, U_max = {res.U_max:.6g} "
           f"({per} set points per joint, {elapsed:.2f} s)")
     w = max(len(s) for s in args.object)
-    print(f"  {'object':<{w}}  {'Q':>5}  {'H_O':>10}  {'mean r':>10}  {'mean r_cage':>11}")
+    norm = "each object's valid poses" if args.per_valid_pose else "the workspace (palm-free grid poses)"
+    rule = "gap and containment" if args.containment else "gap (smallest width)"
+    print(f"  scores divide by {norm}; cage rule: {rule}")
+    print(f"  {'object':<{w}}  {'Q':>5}  {'valid':>5}  {'H_O':>10}  {'mean r':>10}  {'mean r_cage':>11}")
     for o in out["objects"]:
-        print(f"  {o['object']:<{w}}  {o['Q']:>5}  {o['H_O']:>10.4g}  {o['mean_radius']:>10.4g}  "
+        print(f"  {o['object']:<{w}}  {o['Q']:>5}  {o['Q_valid']:>5}  {o['H_O']:>10.4g}  {o['mean_radius']:>10.4g}  "
               f"{o['mean_cage_radius']:>11.4g}")
     return 0

@@ -103,17 +103,31 @@ def register(subparsers) -> None:
 
     ex = sub.add_parser(
         "example", help="the dissertation's setting: a T42 and cylinders of radius 18, 22, 27 mm",
-        description="Build the three libraries of the dissertation's planning experiments (Yale OpenHand T42 in "
-                    "metres, 100 inputs: 10 x 10 over two actuators; cylinders of radius 18, 22 and 27 mm), "
-                    "write them to DIR, and report each graph and a noise-free closed-loop run.",
+        description="Build the three libraries of the dissertation's planning experiments (the under-actuated "
+                    "Yale OpenHand T42 in metres, builtin:t42_mm; 100 inputs: 10 x 10 over its two tendon "
+                    "actuators; cylinders of radius 18, 22 and 27 mm), write them to DIR, build each graph with "
+                    "the dissertation's gradient edges (its Algorithm 1; --edges settle for the settling "
+                    "model), and report per object the strongly connected components (sizes and mean "
+                    "positions), the summed shortest-path edge distance per node (the dissertation's Fig. "
+                    "3.4: min / median / max and the best-connected node), and a noise-free closed-loop run; "
+                    "one figure per object (DIR/graph_r18mm.png, ...: the components and the summed "
+                    "distances).",
         formatter_class=argparse.RawDescriptionHelpFormatter)
     ex.add_argument("--out-dir", required=True, metavar="DIR", help="where to write the three libraries")
     ex.add_argument("--goals", type=int, default=100, metavar="N", help="trials per library (default 100)")
     ex.add_argument("--seed", type=int, default=0, help="random seed, >= 0 (default 0)")
     ex.add_argument("--step-length", type=_step_length, metavar="L|grid",
                     help="see 'plan run' (default: until the object rests)")
-    ex.add_argument("--edges", choices=EDGE_NAMES, default="settle", help="edge model (default settle; see 'plan run')")
-    ex.add_argument("--json", action="store_true", help="print one JSON object per library, in a list")
+    ex.add_argument("--edges", choices=EDGE_NAMES, default="gradient",
+                    help="edge model (default gradient, the dissertation's; see 'plan run')")
+    ex.add_argument("--hand", default=None, metavar="HAND",
+                    help="another hand in metres (default builtin:t42_mm, under-actuated; builtin:t42f_mm is its "
+                         "fully actuated analogue, one closing parameter per finger)")
+    ex.add_argument("--json", action="store_true",
+                    help="print one JSON object per library, in a list: object, hand, library, edge_model, nodes, "
+                         "edges, largest_scc, components [{size, mean_x, mean_y}] (the largest five), "
+                         "summed_distance {min, median, max, best_node_xy, reach_all, most_reached}, figure, and the closed-loop "
+                         "summary of 'plan run'")
     ex.add_argument("--quiet", action="store_true", help="no progress bar")
     ex.set_defaults(func=run_example)
 
@@ -400,7 +414,8 @@ def run_example(args) -> int:
 
     from cagekit.cli._args import positive_int
     from cagekit.errors import UserError
-    from cagekit.planning.analysis import graph_summary
+    from cagekit.cli._args import load_hand_arg
+    from cagekit.planning.analysis import graph_summary, strong_components, summed_distances
     from cagekit.planning.example import example_hand, example_libraries
     from cagekit.planning.graph import build_graph
     from cagekit.planning.loop import run_trials
@@ -412,26 +427,69 @@ def run_example(args) -> int:
         out.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
         raise UserError(f"cannot create the directory: {exc.strerror or exc}", source="--out-dir") from None
-    hand = example_hand()
+    hand = example_hand() if args.hand is None else load_hand_arg(args.hand)
     t0 = time.perf_counter()
-    libs = example_libraries(progress=not (args.quiet or args.json))
+    libs = example_libraries(progress=not (args.quiet or args.json), hand=hand)
     results = []
     for r, lib in libs.items():
-        path = lib.save(out / f"{hand.name}_r{round(r * 1000)}mm.npz")
+        tag = f"r{round(r * 1000)}mm"
+        path = lib.save(out / f"{hand.name}_{tag}.npz")
         opts = {} if args.step_length is None else {"step_length": _resolve_step(args.step_length, lib)}
         g = build_graph(lib, edges=args.edges, **(opts if args.edges == "settle" else {}))
         gs = graph_summary(g)
+        comp = strong_components(g)
+        total, reached = summed_distances(g)
+        fig_path = out / f"graph_{tag}.png"
+        save_graph_figure(lib, g, fig_path, components=comp, distances=(total, reached))
         s = run_trials(lib, args.goals, seed=args.seed, graph=g, **opts).summary()
         results.append({"object": lib.shape.spec, "hand": hand.name, "library": str(path), "edge_model": g.kind,
-                        "nodes": gs["nodes"], "edges": gs["edges"], "largest_scc": gs["scc_sizes"][:3], **s})
+                        "nodes": gs["nodes"], "edges": gs["edges"], "largest_scc": gs["scc_sizes"][:3],
+                        "components": [{"size": int(comp.sizes[k]), "mean_x": float(comp.mean_x[k]),
+                                        "mean_y": float(comp.mean_y[k])} for k in range(min(5, comp.count))],
+                        "summed_distance": distance_summary(g, total, reached), "figure": str(fig_path), **s})
     if args.json:
         print(json.dumps(results))
     else:
         for res in results:
             rate = "-" if res["success_rate"] is None else f"{100 * res['success_rate']:.1f} %"
+            c = res["components"][0] if res["components"] else None
+            where = "" if c is None else f" (largest at x = {1000 * c['mean_x']:.1f} mm, y = {1000 * c['mean_y']:.1f} mm)"
+            sd = res["summed_distance"]
+            dist = (f"summed distance per node min {sd['min']:.0f} / median {sd['median']:.0f} / max {sd['max']:.0f} "
+                    f"edges over the {sd['reach_all']} nodes that reach all others" if sd["reach_all"] else
+                    f"no node reaches all others (the best reaches {sd['most_reached']} of {res['nodes'] - 1})")
             print(f"{res['object']} ({res['edge_model']} edges): {res['nodes']} nodes, {res['edges']} edges, "
-                  f"largest components "
-                  f"{res['largest_scc']}; {res['reachable_goals']}/{res['trials']} goals with a path, success "
-                  f"{rate}, median steps {res['median_steps']} -> {res['library']}")
+                  f"largest components {res['largest_scc']}{where}; {dist}; {res['reachable_goals']}/{res['trials']} goals "
+                  f"with a path, success {rate}, median steps {res['median_steps']} -> {res['library']}, "
+                  f"{res['figure']}")
         print(f"({time.perf_counter() - t0:.1f} s)")
     return 0
+
+
+def distance_summary(graph, total, reached) -> dict:
+    """Summed shortest-path distances over the nodes that reach every other node (the only ones whose
+    sums compare): min, median, max, and the position of the best-connected node; None when none does."""
+    import numpy as np
+
+    full = np.flatnonzero(reached == graph.n_nodes - 1) if graph.n_nodes else np.zeros(0, dtype=int)
+    most = int(reached.max()) if graph.n_nodes else 0
+    if not len(full):
+        return {"min": None, "median": None, "max": None, "best_node_xy": None, "reach_all": 0, "most_reached": most}
+    t = total[full]
+    best = full[int(np.argmin(t))]
+    return {"min": float(t.min()), "median": float(np.median(t)), "max": float(t.max()),
+            "best_node_xy": [float(v) for v in graph.positions[best]], "reach_all": int(len(full)),
+            "most_reached": most}
+
+
+def save_graph_figure(lib, graph, path, **kw) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from cagekit.plotting.planning import graph_figure
+
+    fig, _ = graph_figure(lib, graph, **kw)
+    fig.savefig(path)
+    plt.close(fig)

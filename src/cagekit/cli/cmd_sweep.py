@@ -50,7 +50,8 @@ def register(sub) -> None:
                          "values up to 1e-3 outside, as rounded in design ids, are clipped into the range), "
                          "objects (list of object specs), nx, ny (integers >= 2), nbeta (1 or >= 3), per_joint "
                          "(>= 2), asymmetric (true/false), engine_sizes (joint-grid sizes by joints per finger, "
-                         "e.g. {\"1\": [257], \"2\": [49, 25], \"3\": [25, 13, 13]}), refine_top (>= 0), "
+                         "e.g. {\"1\": [257], \"2\": [49, 25], \"3\": [25, 13, 13]}), containment (true/false), "
+                         "normalisation (workspace or per_valid_pose), refine_top (>= 0), "
                          "refine_levels (set points per joint by joints per finger, e.g. {\"1\": 25, \"2\": 13, "
                          "\"3\": 7}); the command-line options override the file")
     pl.add_argument("--per-joint", type=int, default=None, help="set points per joint of the screening (default 4)")
@@ -58,6 +59,13 @@ def register(sub) -> None:
                     help="re-score the K best screened designs of each topology with finer inputs (refine_levels; "
                          "default 3; 0: no refinement stage)")
     pl.add_argument("--asymmetric", action="store_true", help="sweep pairs of different finger designs")
+    pl.add_argument("--per-valid-pose", action="store_true",
+                    help="rank by H divided by each design's own count of valid poses (the definition before "
+                         "2026-12) instead of by the workspace size, the palm-free grid poses (the default, as in "
+                         "the dissertation); both are stored either way (H and H_per_valid / H_workspace)")
+    pl.add_argument("--containment", action="store_true",
+                    help="also require the object inside the grasp polygon for a non-zero cage strength "
+                         "(default: the dissertation's gap rule alone)")
     _common(pl)
     pl.set_defaults(func=run_planar, batch_size=2)
     from cagekit.cli import cmd_sweep_passive
@@ -130,7 +138,9 @@ def run_planar(args) -> int:
         raise UserError(f"must be an integer >= 0 (0: no refinement stage), got {args.refine_top}",
                         source="--refine-top")
     cfg = load_planar_config(args.config, topologies=topo, per_joint=args.per_joint,
-                             asymmetric=True if args.asymmetric else None, refine_top=args.refine_top)
+                             asymmetric=True if args.asymmetric else None, refine_top=args.refine_top,
+                             normalisation="per_valid_pose" if args.per_valid_pose else None,
+                             containment=True if args.containment else None)
     if cfg.asymmetric:
         from cagekit.design.asymmetric import asymmetric_designs, score_asymmetric_batch
 

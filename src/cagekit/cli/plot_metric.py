@@ -36,8 +36,9 @@ def register(subparsers) -> None:
     p.add_argument("--ny", type=int, default=12, help="positions out of the palm (default 12)")
     p.add_argument("--nbeta", type=int, default=6, help="orientations (default 6; circles: 1; 1 or >= 3)")
     p.add_argument("--per-joint", type=int, default=10, metavar="N", help="set points per joint (default 10)")
-    p.add_argument("--no-containment", action="store_true",
-                   help="cage strength from the opening alone (see 'cagekit metric --help')")
+    p.add_argument("--containment", action="store_true",
+                   help="also require the object inside the grasp polygon (see 'cagekit metric --help')")
+    p.add_argument("--no-containment", action="store_true", help=argparse.SUPPRESS)  # the default since 2026-12
     p.add_argument("--out", required=True, metavar="FIG.png", help="where to write the figure")
     p.add_argument("--dpi", type=int, default=120, help="resolution (default 120)")
     p.add_argument("--json", action="store_true", help="print what was drawn as JSON on stdout")
@@ -78,7 +79,7 @@ def run(args) -> int:
     if args.dpi < 10:
         raise UserError(f"must be at least 10, got {args.dpi}", source="--dpi")
     check_figure_path(args.out)
-    containment = not args.no_containment
+    containment = bool(args.containment)
     if len(hand.fingers) != 2:
         raise UserError(f"the caging manipulability needs a two-finger hand; {hand.name!r} has "
                         f"{len(hand.fingers)} fingers", source=args.hand)

@@ -1,10 +1,14 @@
 """The planar design study of the documentation (Planar design study): configuration, objects, pose grid and the scorer.
 
-Objects: five circles and five squares whose size (circle diameter, square side) runs from 15% to
-40% of the finger length; squares at six orientations over their quarter-turn symmetry period.
+Objects: five circles and five squares whose *radius* (a circle's radius, a square's half-side) runs
+from 15% to 40% of the finger length, as the dissertation says ("each shape's radius was varied over
+five sizes, from 15% to 40% of the total finger length"); squares at six orientations over their
+quarter-turn symmetry period.  (Before 2026-12 the sizes were diameters and sides, half as large.)
 Poses: a fixed 24 x 12 grid of positions in front of the hand, x in [-1, 1], y in [1/12, 1] (finger
 length 1), the same for every design so that scores compare; poses whose object intersects the
-palm (or an open finger) are excluded.  Actuation inputs: ``per_joint`` set points over each
+palm are excluded.  Scores divide by the workspace size (the palm-free poses, the same for every design;
+unreachable poses count 0); the per-valid-pose normalisation is stored beside it.  The cage strength
+follows the dissertation's gap rule (no containment test) unless ``containment`` is set.  Actuation inputs: ``per_joint`` set points over each
 joint's range, Cartesian product (the screening); then the refinement stage re-scores each
 topology's best screened designs with finer inputs (:mod:`cagekit.design.refine`).
 """
@@ -30,9 +34,13 @@ __all__ = ["PlanarConfig", "default_objects", "score_planar_batch", "load_planar
 
 def default_objects() -> list[str]:
     """The study's ten objects (docs: Planar design study), as spec strings: five circles and five squares whose
-    sizes (diameter, side) run from 0.15 to 0.40 of the finger length in equal steps."""
-    sizes = np.linspace(0.15, 0.40, 5)
-    return [f"circle:radius={s / 2:.6g}" for s in sizes] + [f"square:side={s:.6g}" for s in sizes]
+    radii (circle radius, square half-side) run from 0.15 to 0.40 of the finger length in equal steps.
+
+    >>> default_objects()[:2], default_objects()[-1]
+    (['circle:radius=0.15', 'circle:radius=0.2125'], 'square:side=0.8')
+    """
+    radii = np.linspace(0.15, 0.40, 5)
+    return [f"circle:radius={r:.6g}" for r in radii] + [f"square:side={2 * r:.6g}" for r in radii]
 
 
 @dataclass(frozen=True)
@@ -54,6 +62,15 @@ class PlanarConfig:
     #: joint) on grid values.  docs/design.md checks that the ranking does not change with finer
     #: grids and more set points.
     engine_sizes: dict = field(default_factory=lambda: {"1": [257], "2": [49, 25], "3": [25, 13, 13]})
+    #: Also require the object inside the grasp polygon for a non-zero cage strength (False: the
+    #: dissertation's gap rule).
+    containment: bool = False
+    #: What H is ranked by: "workspace" (divide by the palm-free grid poses) or "per_valid_pose" (by the
+    #: design's own valid poses, the definition before 2026-12).  Both are stored.
+    normalisation: str = "workspace"
+    #: The score definition: 2 since the 2026-12 fidelity changes (radii, workspace Q, gap rule).  Part of
+    #: the hash, so stores of the earlier definition are never resumed with this one.
+    score_definition: int = 2
     #: The refinement stage (:mod:`cagekit.design.refine`): the ``refine_top`` best screened designs
     #: of each topology re-scored with ``refine_levels`` set points per joint (by joints per finger);
     #: 0 skips it.  Symmetric sweeps only.
@@ -78,7 +95,7 @@ class PlanarConfig:
 
 #: The command-line option each override of :func:`load_planar_config` comes from (named in errors).
 _OPTIONS = {"topologies": "--topologies", "per_joint": "--per-joint", "asymmetric": "--asymmetric",
-            "refine_top": "--refine-top"}
+            "refine_top": "--refine-top", "normalisation": "--per-valid-pose", "containment": "--containment"}
 #: Numeric ranges of the design parameters (docs: Planar design study), as (low, high) closed bounds.
 _P_RANGE = (0.0, 0.5)
 _PHI_RANGE = (0.0, math.pi / 2)
@@ -159,8 +176,13 @@ def load_planar_config(path: str | None, **overrides) -> PlanarConfig:
             fail(k, f"must be an integer >= {lo}{why}, got {data[k]!r}")
     if data.get("nbeta") == 2:
         fail("nbeta", NBETA_MESSAGE)
-    if "asymmetric" in data and not isinstance(data["asymmetric"], bool):
-        fail("asymmetric", f"must be true or false, got {data['asymmetric']!r}")
+    for k in ("asymmetric", "containment"):
+        if k in data and not isinstance(data[k], bool):
+            fail(k, f"must be true or false, got {data[k]!r}")
+    if "normalisation" in data and data["normalisation"] not in ("workspace", "per_valid_pose"):
+        fail("normalisation", f"must be 'workspace' or 'per_valid_pose', got {data['normalisation']!r}")
+    if "score_definition" in data and data["score_definition"] != 2:
+        fail("score_definition", f"only score definition 2 (2026-12) is computed, got {data['score_definition']!r}")
     if "refine_top" in data and (not _is_int(data["refine_top"]) or data["refine_top"] < 0):
         fail("refine_top", f"must be an integer >= 0 (0: no refinement stage), got {data['refine_top']!r}")
     if "refine_levels" in data:
@@ -231,17 +253,36 @@ def score_hand(design_id: str, params: dict, hand, config: dict) -> DesignResult
     sizes = [tuple(config["engine_sizes"][str(f.n_joints)]) for f in hand.fingers]
     sps = setpoint_grid(hand, per_joint_for(config["per_joint"], hand))
     scores = []
+    containment = bool(config.get("containment", True))
+    norm = config.get("normalisation", "per_valid_pose")
     for o in objs:
         g = study_grid(o, config["nx"], config["ny"], config["nbeta"])
         fld = compute_field(hand, o, g, finger_setpoints=sps, displaced=True, sizes=sizes, palm_poses=False)
-        scores.append(field_scores(fld))
-    H = float(np.mean([r.H_O for r in scores]))
-    M = float(np.mean([r.mean_radius for r in scores]))
-    items = {o.spec: {"H_O": r.H_O, "Q": r.Q, "mean_radius": r.mean_radius, "mean_cage_radius": r.mean_cage_radius}
+        scores.append(field_scores(fld, containment=containment, normalisation="workspace"))
+    U = float(hand.u_max)
+
+    def mean(values) -> float:
+        return float(np.mean(list(values)))
+
+    def per(total: float, n: int) -> float:
+        return total / n if n else 0.0
+
+    # Both normalisations, from the same sums: workspace (Q = palm-free poses) and per valid pose.
+    both = {"workspace": {"H": mean(r.H_O_workspace for r in scores),
+                          "M_avg": mean(r.mean_radius for r in scores),
+                          "H_free": mean(r.mean_radius / U for r in scores)},
+            "per_valid_pose": {"H": mean(r.H_O_per_valid for r in scores),
+                               "M_avg": mean(per(r.mean_radius * r.Q, r.Q_valid) for r in scores),
+                               "H_free": mean(per(r.mean_radius * r.Q, r.Q_valid) / U for r in scores)}}
+    items = {o.spec: {"H_O": r.H_O_workspace if norm == "workspace" else r.H_O_per_valid, "Q": r.Q_workspace,
+                      "Q_valid": r.Q_valid, "H_O_workspace": r.H_O_workspace, "H_O_per_valid": r.H_O_per_valid,
+                      "mean_radius": r.mean_radius, "mean_cage_radius": r.mean_cage_radius}
              for o, r in zip(objs, scores)}
-    # The no-caging analogue of H: the same normalisation without the cage-strength weights.
-    h_free = float(np.mean([r.mean_radius / hand.u_max if r.Q else 0.0 for r in scores]))
-    return DesignResult(design_id, params, H, items, {"M_avg": M, "H_free": h_free, "U_max": float(hand.u_max)})
+    main, other = both[norm], both["per_valid_pose" if norm == "workspace" else "workspace"]
+    suffix = "_per_valid" if norm == "workspace" else "_workspace"
+    extras = {"M_avg": main["M_avg"], "H_free": main["H_free"], "U_max": U, "normalisation": norm}
+    extras.update({k + suffix: v for k, v in other.items()})
+    return DesignResult(design_id, params, main["H"], items, extras)
 
 
 def score_planar_batch(batch, config: dict) -> list[DesignResult]:

@@ -18,8 +18,14 @@ w_q,theta = -grad_q U*(theta, q) (:attr:`EnergyField.finger_gradients`, summed o
   array.  Its cost is one cage-strength evaluation per evaluated pair and pose (tens of ns each: per-finger
   tables, bounding-box rejections); the origin stands for all inputs of zero strength, so the
   radius step sees only the points of non-zero strength.
-* H_O = sum_q r_cage(q) / (U_max * Q) over the Q valid poses of object O; H = mean of H_O over the
-  objects; M_avg = mean over the objects of the mean manipulability radius over their valid poses.
+* H_O = sum_q r_cage(q) / (U_max * Q) with Q the **workspace size** of object O: the number of grid
+  poses at which the object does not intersect the palm, the same for every design on the same grid.
+  A pose the design cannot reach (not :attr:`~cagekit.energy.field.EnergyField.valid`) contributes
+  r_cage = 0; it is not dropped (the dissertation: scores "normalized by workspace size", not skewed
+  "towards hands with small reachable workspaces").  H = mean of H_O over the objects; M_avg = mean over
+  the objects of sum_q r(q) / Q.  ``normalisation="per_valid_pose"`` divides by each design's own count
+  of valid poses instead (the behaviour before 2026-12; it rewards hands that reach little); every
+  :class:`ObjectScore` carries both (``H_O`` and ``H_O_per_valid``, ``Q`` and ``Q_valid``).
 
 Conventions (where the dissertation is silent):
 
@@ -32,14 +38,16 @@ Conventions (where the dissertation is silent):
 * U_max is :attr:`Hand.u_max`, the largest energy the hand can store, sum over joints of
   tau_i K_i (hi_i - lo_i).  H has units of 1 / length (a force over an energy); M_avg is a force in
   the field's units (not normalised, so compare it between hands of equal torques).
-* Cage strength uses the object's diameter (:attr:`Shape.diameter`).  With ``containment=True``
-  (the default) an input also needs the object's reference point inside the grasp polygon of its
-  displaced configuration: an object pushed from below by curled fingertips, outside the hand, is not
-  caged however small the gap between the tips.  ``containment=False`` is the documented formula alone.
+* Cage strength s = 1 - L_open / w, clipped to [0, 1], with w the object's **smallest width**
+  (:attr:`Shape.min_width`: a circle's diameter, a square's side), the size that must pass the gap:
+  the dissertation's gap rule, the default (``containment=False``).  With ``containment=True`` an input
+  also needs the object's reference point inside the grasp polygon of its displaced configuration (an
+  object pushed from below by curled fingertips, outside the hand, is then not caged however small the
+  gap between the tips): a stricter option, the default before 2026-12.
 * A mirror-symmetric field (symmetric hand, object and grid) is scored on one pose of each mirror pair
   and copied to the other (:func:`mirror_partner`; exact).
-* An object with no valid pose has Q = 0 and H_O = mean radii = 0; it still counts in the means over
-  objects (the design cannot handle it).
+* An object with no valid pose has H_O = mean radii = 0; it still counts in the means over objects
+  (the design cannot handle it).  An object that fits nowhere on the grid (Q = 0) scores 0.
 """
 
 from __future__ import annotations
@@ -57,7 +65,10 @@ from cagekit.metrics.ball import MAXIT, TOL_BALL, inscribed_ball_radius, minkows
 CHUNK_BYTES = 32 * 2**20
 
 __all__ = ["ObjectScore", "MetricResult", "hand_scores", "field_scores", "gradient_dims", "pose_vector_sets",
-           "valid_pose_indices", "mirror_partner"]
+           "valid_pose_indices", "mirror_partner", "workspace_size", "NORMALISATIONS"]
+
+#: Score normalisations: divide by the workspace size (default) or by the design's own valid poses.
+NORMALISATIONS = ("workspace", "per_valid_pose")
 
 
 @dataclass(frozen=True, eq=False)
@@ -69,15 +80,22 @@ class ObjectScore:
     object : str
         The object's spec string.
     Q : int
-        Number of valid poses.
+        The normalising count of ``normalisation``: the workspace size (grid poses free of the palm) or,
+        ``per_valid_pose``, the number of valid poses.
     H_O : float
         sum_q r_cage(q) / (U_max * Q).
     mean_radius, mean_cage_radius : float
-        Means of r(q) and r_cage(q) over the valid poses.
+        sum_q r(q) / Q and sum_q r_cage(q) / Q (0 at unreachable poses).
     radius, cage_radius : (nx, ny, nb) float
         r(q) and r_cage(q) on the grid; NaN at invalid poses.
     dims : int
         Dimension of the gradient vectors (2 for circles, 3 otherwise).
+    Q_valid, Q_workspace : int
+        Valid poses (reached by every finger) and palm-free poses of the grid.
+    H_O_per_valid, H_O_workspace : float
+        H_O under each normalisation (one of them equals ``H_O``).
+    normalisation : str
+        ``"workspace"`` or ``"per_valid_pose"``.
     """
 
     object: str
@@ -89,11 +107,20 @@ class ObjectScore:
     cage_radius: np.ndarray = field(repr=False)
     dims: int = 3
     grid: object = field(default=None, repr=False)
+    Q_valid: int = 0
+    Q_workspace: int = 0
+    H_O_per_valid: float = 0.0
+    H_O_workspace: float = 0.0
+    normalisation: str = "workspace"
 
     def to_dict(self, spec: str | None = None) -> dict:
-        """The JSON item ``{"object", "H_O", "Q", "mean_radius", "mean_cage_radius"}``."""
+        """The JSON item ``{"object", "H_O", "Q", "mean_radius", "mean_cage_radius", "Q_valid", "Q_workspace",
+        "H_O_per_valid", "H_O_workspace", "normalisation"}``."""
         return {"object": self.object if spec is None else spec, "H_O": float(self.H_O), "Q": int(self.Q),
-                "mean_radius": float(self.mean_radius), "mean_cage_radius": float(self.mean_cage_radius)}
+                "mean_radius": float(self.mean_radius), "mean_cage_radius": float(self.mean_cage_radius),
+                "Q_valid": int(self.Q_valid), "Q_workspace": int(self.Q_workspace),
+                "H_O_per_valid": float(self.H_O_per_valid), "H_O_workspace": float(self.H_O_workspace),
+                "normalisation": self.normalisation}
 
 
 @dataclass(frozen=True, eq=False)
@@ -106,12 +133,14 @@ class MetricResult:
     M_avg: float
     objects: tuple
     per_joint: int | None = None
-    containment: bool = True
+    containment: bool = False
+    normalisation: str = "workspace"
 
     def to_dict(self, specs=None) -> dict:
         """The ``cagekit metric --json`` contract; ``specs`` replaces the object strings (e.g. as typed)."""
         specs = [None] * len(self.objects) if specs is None else list(specs)
         return {"H": float(self.H), "M_avg": float(self.M_avg), "U_max": float(self.U_max),
+                "normalisation": self.normalisation, "containment": bool(self.containment),
                 "objects": [o.to_dict(s) for o, s in zip(self.objects, specs)]}
 
 
@@ -123,6 +152,22 @@ def gradient_dims(shape, grid) -> int:
 def valid_pose_indices(field) -> np.ndarray:
     """Flat (C-order) indices of the valid poses of ``field``."""
     return np.flatnonzero(field.valid.ravel())
+
+
+def workspace_size(shape, grid) -> int:
+    """Q of the documentation (The model, The metrics): the number of poses of ``grid`` at which ``shape`` does not intersect the palm
+    (y <= 0).  It depends on the object and the grid only, never on the hand."""
+    from cagekit.geometry.distance import shape_min_y
+
+    return int(np.count_nonzero(shape_min_y(shape, grid.poses) >= -1e-9))
+
+
+def check_normalisation(normalisation: str) -> str:
+    """``normalisation`` if it is one of :data:`NORMALISATIONS`, else a :class:`UserError`."""
+    if normalisation not in NORMALISATIONS:
+        raise UserError(f"unknown normalisation {normalisation!r}; allowed: {', '.join(NORMALISATIONS)}",
+                        source="normalisation")
+    return normalisation
 
 
 def _finger_vectors(field, idx: np.ndarray, d: int) -> list[np.ndarray]:
@@ -209,11 +254,11 @@ def _cage_radius(field, vecs, pts, poses, containment: bool, merge: bool | None 
     for q0 in range(0, Q, chunk):
         m = min(chunk, Q - q0)
         if merge:
-            kernels.cage_points_product_kernel(vecs[0], vecs[1], pts[0], pts[1], poses, q0, float(field.shape.diameter),
+            kernels.cage_points_product_kernel(vecs[0], vecs[1], pts[0], pts[1], poses, q0, float(field.shape.min_width),
                                                bool(containment), TOL_CONTACT, buf[:m], counts[:m])
         else:
             kernels.cage_points_kernel(vecs[0], vecs[1], pts[0], pts[1], index, poses, q0,
-                                       float(field.shape.diameter), bool(containment), TOL_CONTACT, buf[:m],
+                                       float(field.shape.min_width), bool(containment), TOL_CONTACT, buf[:m],
                                        counts[:m])
         kernels.batch_radius(buf[:m], counts[:m], TOL_BALL, MAXIT, out[q0:q0 + m], status[:m])
         for k in np.flatnonzero(status[:m] != 0):  # rare: the refinement gave up; qhull on the same set
@@ -228,13 +273,13 @@ def _explicit_sets(field, vecs, pts, poses, q: int, containment: bool):
     index = np.ascontiguousarray(field.index, dtype=np.int64)
     s = np.empty((len(index), 1))
     kernels.cage_strength_kernel(np.ascontiguousarray(pts[0][:, q:q + 1]), np.ascontiguousarray(pts[1][:, q:q + 1]),
-                                 index, np.ascontiguousarray(poses[q:q + 1]), float(field.shape.diameter),
+                                 index, np.ascontiguousarray(poses[q:q + 1]), float(field.shape.min_width),
                                  bool(containment), TOL_CONTACT, s)
     plain = vecs[0][index[:, 0], q] + vecs[1][index[:, 1], q]
     return plain, s[:, 0:1] * plain, s[:, 0]
 
 
-def pose_vector_sets(field, pose_index, containment: bool = True):
+def pose_vector_sets(field, pose_index, containment: bool = False):
     """The vector sets at one grid pose, for figures and checks.
 
     Parameters
@@ -300,8 +345,8 @@ def mirror_partner(field) -> np.ndarray | None:
     return partner
 
 
-def field_scores(field, *, containment: bool = True, u_max: float | None = None,
-                 symmetry: bool = True) -> ObjectScore:
+def field_scores(field, *, containment: bool = False, u_max: float | None = None,
+                 symmetry: bool = True, normalisation: str = "workspace") -> ObjectScore:
     """Manipulability and caging-manipulability radii over the valid poses of one field.
 
     Parameters
@@ -309,7 +354,10 @@ def field_scores(field, *, containment: bool = True, u_max: float | None = None,
     field : EnergyField
         Of a two-finger hand, computed with ``displaced=True``.
     containment : bool
-        Also require the object inside the grasp polygon for a non-zero cage strength.
+        Also require the object inside the grasp polygon for a non-zero cage strength (default: the
+        dissertation's gap rule alone).
+    normalisation : {"workspace", "per_valid_pose"}
+        Divide the sums by the workspace size (default) or by the design's own count of valid poses.
     u_max : float, optional
         Normalisation of H_O (default ``field.hand.u_max``).
     symmetry : bool
@@ -317,6 +365,7 @@ def field_scores(field, *, containment: bool = True, u_max: float | None = None,
         copy it to the other (exact; about half the work).
     """
     _check_two_fingers(field.hand)
+    check_normalisation(normalisation)
     grid = field.grid
     d = gradient_dims(field.shape, grid)
     idx = valid_pose_indices(field)
@@ -338,15 +387,25 @@ def field_scores(field, *, containment: bool = True, u_max: float | None = None,
     if partner is not None:
         radius[partner[todo]] = radius[todo]
         cage[partner[todo]] = cage[todo]
-    r = radius[idx]
-    rc = cage[idx]
-    H_O = float(rc.sum() / (U * Q)) if Q and U > 0 else 0.0
-    return ObjectScore(field.shape.spec, Q, H_O, float(r.mean()) if Q else 0.0, float(rc.mean()) if Q else 0.0,
-                       radius.reshape(grid.shape), cage.reshape(grid.shape), d, grid)
+    sr = float(radius[idx].sum())
+    src = float(cage[idx].sum())
+    Q_ws = workspace_size(field.shape, grid)
+
+    def per(total: float, n: int) -> float:
+        return total / n if n else 0.0
+
+    h_valid = per(src, Q) / U if U > 0 else 0.0
+    h_ws = per(src, Q_ws) / U if U > 0 else 0.0
+    n = Q_ws if normalisation == "workspace" else Q
+    return ObjectScore(field.shape.spec, n, h_ws if normalisation == "workspace" else h_valid, per(sr, n),
+                       per(src, n), radius.reshape(grid.shape), cage.reshape(grid.shape), d, grid,
+                       Q_valid=Q, Q_workspace=Q_ws, H_O_per_valid=h_valid, H_O_workspace=h_ws,
+                       normalisation=normalisation)
 
 
 def hand_scores(hand, objects, *, grids=None, nx: int = 24, ny: int = 12, nbeta: int = 6, per_joint: int = 10,
-                containment: bool = True, engine: str = "fast", keep_fields: list | None = None) -> MetricResult:
+                containment: bool = False, engine: str = "fast", keep_fields: list | None = None,
+                normalisation: str = "workspace") -> MetricResult:
     """H, M_avg and per-object scores of ``hand`` over ``objects``.
 
     Parameters
@@ -360,6 +419,8 @@ def hand_scores(hand, objects, *, grids=None, nx: int = 24, ny: int = 12, nbeta:
     per_joint : int
         Set points per joint (each finger: the Cartesian product; the hand: all finger combinations).
     containment : bool
+        See the module docstring.
+    normalisation : {"workspace", "per_valid_pose"}
         See the module docstring.
     keep_fields : list, optional
         If given, the computed fields are appended to it (for figures).
@@ -392,7 +453,7 @@ def hand_scores(hand, objects, *, grids=None, nx: int = 24, ny: int = 12, nbeta:
         f = compute_field(hand, s, g, finger_setpoints=sps, engine=engine, displaced=True)
         if keep_fields is not None:
             keep_fields.append(f)
-        items.append(field_scores(f, containment=containment))
+        items.append(field_scores(f, containment=containment, normalisation=normalisation))
     H = float(np.mean([o.H_O for o in items]))
     M = float(np.mean([o.mean_radius for o in items]))
-    return MetricResult(hand.name, float(hand.u_max), H, M, tuple(items), per_joint, containment)
+    return MetricResult(hand.name, float(hand.u_max), H, M, tuple(items), per_joint, containment, normalisation)

@@ -3,11 +3,11 @@
 A Yale OpenHand T42 manipulating cylinders of radius 18, 22 and 27 mm, in physical units (metres),
 with 100 actuation inputs: a 10 x 10 grid over the hand's two actuators.
 
-The real T42 is under-actuated (one tendon per finger).  When a built-in under-actuated T42 in
-metres (``builtin:t42_mm``) exists, the example uses it, with 10 levels of each tendon input.  Until
-then it uses ``builtin:t42f_mm``, the same geometry with one motor per joint, closing both joints
-of a finger together (the ``fingers`` input family: one closing parameter per finger, 10 levels
-each), which is the closest fully actuated analogue of a tendon finger.  The hand files say where
+The real T42 is under-actuated (one tendon per finger): the example uses ``builtin:t42_mm``, with 10
+levels of each tendon input, and the dissertation's gradient edges (``cagekit plan example``).
+``builtin:t42f_mm`` is the same geometry with one motor per joint, closing both joints of a finger
+together (the ``fingers`` input family: one closing parameter per finger, 10 levels each), the
+closest fully actuated analogue (``plan example --hand builtin:t42f_mm``).  The hand files say where
 their dimensions come from (links 62.5 and 37.5 mm and the 60 mm pivot separation, all read off
 the Yale OpenHand CAD); ``docs/t42.md`` has the sources.
 """
@@ -30,9 +30,10 @@ def example_hand():
     return load_hand(f"builtin:{name}")
 
 
-def example_libraries(n: int = 10, grid=DEFAULT_GRID, progress: bool = False) -> dict:
-    """One library per cylinder radius: ``{radius_m: EnergyField}`` (100 maps each by default)."""
-    hand = example_hand()
+def example_libraries(n: int = 10, grid=DEFAULT_GRID, progress: bool = False, hand=None) -> dict:
+    """One library per cylinder radius: ``{radius_m: EnergyField}`` (100 maps each by default) of ``hand``
+    (default :func:`example_hand`)."""
+    hand = example_hand() if hand is None else hand
     out = {}
     for r in RADII_M:
         shape = circle(r)

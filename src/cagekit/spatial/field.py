@@ -59,10 +59,23 @@ class Workspace:
                          s2 + np.linspace(0.0, height, nz), orient)
 
     @staticmethod
+    def study(solid: Solid, n=(5, 5, 3), height: float = 0.6, n_orient: int = 3,
+              half_width: float = 0.5) -> "Workspace":
+        """The ranking's workspace since 2026-12: the same for every hand (docs: The model, The metrics), centred on the
+        palm and raised half a cube side, x, y in [-half_width, half_width] (0.5: the normalised palm of
+        the largest built-in hands), ``height`` above the resting layer."""
+        nx, ny, nz = n
+        s2 = 0.5 * solid.side
+        orient = cube_orientations(n_orient) if solid.rotational else np.zeros((1, 3))
+        return Workspace(np.linspace(-half_width, half_width, nx), np.linspace(-half_width, half_width, ny),
+                         s2 + np.linspace(0.0, height, nz), orient)
+
+    @staticmethod
     def for_hand(hand: SpatialHand, solid: Solid, n=(5, 5, 3), height: float = 0.6,
                  n_orient: int = 3) -> "Workspace":
-        """The ranking's workspace: centred on the palm and raised half a cube side, spanning the palm
-        (x in [-palm_x, palm_x], y in [-palm_y, palm_y]) and ``height`` above the resting layer."""
+        """A workspace sized to the hand's own palm (the ranking's before 2026-12; ``workspace="palm"``):
+        centred on the palm and raised half a cube side, spanning the palm (x in [-palm_x, palm_x],
+        y in [-palm_y, palm_y]) and ``height`` above the resting layer."""
         nx, ny, nz = n
         s2 = 0.5 * solid.side
         orient = cube_orientations(n_orient) if solid.rotational else np.zeros((1, 3))

@@ -56,7 +56,7 @@ from cagekit.spatial.model import DHJoint, SpatialFinger, SpatialHand
 
 __all__ = ["load_spatial_hand", "spatial_hand_from_dict", "builtin_spatial_hands", "is_spatial_ref"]
 
-_HAND_KEYS = {"kind", "name", "description", "palm", "link_radius", "fingers", "source"}
+_HAND_KEYS = {"kind", "name", "description", "palm", "link_radius", "fingers", "source", "shared_inputs"}
 _FINGER_KEYS = {"name", "base", "mirror", "joints", "coupling", "link_radius", "tip"}  # tip: general chains
 _BASE_KEYS = {"origin", "x", "z"}
 _JOINT_KEYS = {"type", "a", "alpha", "d", "theta", "range", "torque", "transmission", "pinion_radius", "collide"}
@@ -283,4 +283,43 @@ def spatial_hand_from_dict(d: Any, source: str = "<dict>") -> SpatialHand:
         coupling = _coupling(fd["coupling"], joints, source, f"{field}.coupling") if "coupling" in fd else None
         fingers.append(SpatialFinger(joints, base, mirror, r, coupling, str(fd.get("name", f"finger {i + 1}"))))
     desc = d.get("description", "")
-    return SpatialHand(name, tuple(fingers), palm, str(desc).strip(), source)
+    shared = _shared_inputs(d.get("shared_inputs", []), fingers, source)
+    return SpatialHand(name, tuple(fingers), palm, str(desc).strip(), source, shared)
+
+
+def _shared_inputs(groups: Any, fingers, source: str) -> tuple:
+    """``shared_inputs``: a list of groups, each a list of [finger index, joint index] pairs (0-based) driven
+    by one actuator with one set point (e.g. the Model B's two spread joints on one servo)."""
+    field = "shared_inputs"
+    if not isinstance(groups, list):
+        raise UserError(f"must be a list of groups of [finger, joint] index pairs, got {groups!r}", source=source,
+                        field=field)
+    out, seen = [], set()
+    for g, group in enumerate(groups):
+        where = f"{field}[{g}]"
+        if not isinstance(group, list) or len(group) < 2:
+            raise UserError(f"must list at least two [finger, joint] index pairs, got {group!r}", source=source,
+                            field=where)
+        pairs = []
+        for pair in group:
+            if (not isinstance(pair, list) or len(pair) != 2 or not all(isinstance(v, int) for v in pair)
+                    or not 0 <= pair[0] < len(fingers)):
+                raise UserError(f"each entry must be [finger index 0..{len(fingers) - 1}, joint index], got "
+                                f"{pair!r}", source=source, field=where)
+            k, j = pair
+            f = fingers[k]
+            if f.coupling is not None or not 0 <= j < f.n_joints:
+                raise UserError(f"finger {k} has no independently actuated joint {j} (joints 0..{f.n_joints - 1}"
+                                f"{'; tendon fingers cannot share inputs' if f.coupling is not None else ''})",
+                                source=source, field=where)
+            if k in seen or any(k == q for q, _ in pairs):
+                raise UserError(f"finger {k} appears in more than one shared input (one per finger is supported)",
+                                source=source, field=where)
+            pairs.append((k, j))
+        ranges = {tuple(float(v) for v in fingers[k].joints[j].range) for k, j in pairs}
+        if len(ranges) != 1:
+            raise UserError(f"joints driven by one actuator need the same range, got {sorted(ranges)}", source=source,
+                            field=where)
+        seen.update(k for k, _ in pairs)
+        out.append(tuple(pairs))
+    return tuple(out)

@@ -4,9 +4,21 @@ At a valid workspace pose q each hand input gives one generalised force w (6-D: 
 torques over rho, :mod:`cagekit.spatial.field`).  The fingers are independent, so the hand's set is the
 Minkowski sum P = S_1 + ... + S_m of the fingers' sets, and the manipulability r(q) is the radius of the
 largest origin-centred ball inside conv(P) (0 when the origin is not strictly inside, or P is flat).
-M_avg (per object) is the mean of r over the workspace poses where the object overlaps neither the palm
-nor an open finger (r = 0 where no finger reaches; see :mod:`cagekit.spatial.field`); a hand's M_avg is
-the mean over the objects.
+M_avg (per object) is "the average radius over entire workspace" (docs: The model, The metrics): the sum of r over the
+workspace poses divided by the number Q of poses where the object does not intersect the palm, r = 0
+where the hand cannot reach or push the object in every direction, or where the object overlaps an open
+finger.  The workspace is the same for every hand (:meth:`~cagekit.spatial.field.Workspace.study`,
+centred on the palm), and the objects are three cubes whose half-sides run over the planar study's radii
+(0.15, 0.275, 0.40: sides 0.3, 0.55, 0.8); a hand's M_avg is the mean over the objects.  The definition
+before 2026-12 (one cube of side 0.3, a workspace sized to each hand's palm, the mean over the poses
+where the object overlaps neither the palm nor an open finger) is ``workspace="palm"`` with
+``objects=["cube:side=0.3"]`` and :attr:`ObjectResult.m_avg_defined`.
+
+**Coupled joints** (:attr:`~cagekit.spatial.model.SpatialHand.shared_inputs`, the Model B's two spread
+joints driven by one servo): one actuator commands the same set point to every joint of a group; the
+fingers still settle independently for a given command.  The hand's set is then the Minkowski sum of the
+uncoupled fingers' sets and, for each coupled group, the union over the shared set point v of the sum of
+its fingers' sets at v (formed explicitly).
 
 **Radius of a Minkowski sum in 6-D.**  The hull of a sum of four or more sets in 6-D has far too many
 vertices to list (the qhull route of :func:`cagekit.metrics.minkowski_ball_radius` takes seconds to
@@ -30,11 +42,14 @@ import numpy as np
 
 from cagekit.metrics.ball import RANK_TOL, TOL_BALL, hull_vertices
 
-__all__ = ["minkowski_radius", "pose_sets", "field_radii", "ObjectResult", "HandResult", "rank_hands",
-           "hand_m_avg", "DEFAULT_OBJECTS"]
+__all__ = ["minkowski_radius", "pose_sets", "coupled_sets", "field_radii", "ObjectResult", "HandResult",
+           "rank_hands", "hand_m_avg", "DEFAULT_OBJECTS", "WORKSPACES"]
 
-#: The objects of the ranking: cubes (docs: The model, Spatial hands), side 0.3 of the normalised finger length.
-DEFAULT_OBJECTS = ("cube:side=0.3",)
+#: The objects of the ranking: three cubes (docs: The model, Spatial hands) of half-side 0.15, 0.275, 0.40 (the planar
+#: study's radii) of the normalised finger length.
+DEFAULT_OBJECTS = ("cube:side=0.3", "cube:side=0.55", "cube:side=0.8")
+#: The workspace choices: "fixed" (the same for every hand, the default) or "palm" (sized to the hand's palm).
+WORKSPACES = ("fixed", "palm")
 
 
 def _rank(X: np.ndarray) -> int:
@@ -174,14 +189,50 @@ def pose_sets(finger_gradients, p: int) -> list[np.ndarray]:
     return out
 
 
+def coupled_sets(sets: list[np.ndarray], inputs, groups) -> list[np.ndarray]:
+    """Merge the per-finger sets of coupled fingers (module docstring): for each group of
+    (finger, joint) pairs sharing one actuator, the union over the shared set point v of the sums of the
+    fingers' sets at v.  ``sets[k]`` are finger k's vectors at one pose, one row per input of
+    ``inputs[k]`` (no rows dropped).  Returns the summands of the hand's Minkowski sum."""
+    if not groups:
+        return sets
+    used, out = set(), []
+    for group in groups:
+        fingers = [k for k, _ in group]
+        used.update(fingers)
+        vals = np.unique(np.concatenate([np.asarray(inputs[k])[:, j] for k, j in group]))
+        parts = []
+        for v in vals:
+            acc = np.zeros((1, sets[fingers[0]].shape[1]))
+            for k, j in group:
+                rows = sets[k][np.isclose(np.asarray(inputs[k])[:, j], v, rtol=0.0, atol=1e-12)]
+                acc = (acc[:, None, :] + rows[None, :, :]).reshape(-1, acc.shape[1])
+            parts.append(acc)
+        out.append(np.concatenate(parts))
+    return out + [s for k, s in enumerate(sets) if k not in used]
+
+
+def _clean(x: np.ndarray) -> np.ndarray:
+    x = x[np.all(np.isfinite(x), axis=1)]
+    if len(x):
+        scale = max(np.abs(x).max(), 1e-300)
+        x = np.unique(np.round(x / scale, 12), axis=0) * scale
+    return x
+
+
 def field_radii(field) -> np.ndarray:
     """(P,) manipulability radius at every workspace pose: NaN where undefined (the object overlaps the
     palm or an open finger), 0 where no finger reaches it."""
     grads = field.finger_gradients
+    groups = getattr(field.hand, "shared_inputs", ())
     r = np.full(field.workspace.size, np.nan)
     r[field.defined[:, 0]] = 0.0
     for p in np.flatnonzero(field.valid):
-        sets = pose_sets(grads, p)
+        if groups:
+            raw = [g[:, p] for g in grads]
+            sets = [_clean(x) for x in coupled_sets(raw, field.finger_inputs, groups)]
+        else:
+            sets = pose_sets(grads, p)
         r[p] = 0.0 if any(len(s) == 0 for s in sets) else minkowski_radius(sets)
     return r
 
@@ -195,9 +246,10 @@ class ObjectResult:
     object : str
         The solid's canonical spec.
     Q : int
-        Defined workspace poses (no overlap with the palm or an open finger): the poses averaged over.
+        Workspace poses where the object does not intersect the palm: the poses averaged over (the same for
+        every hand on the same workspace).
     m_avg : float
-        Mean manipulability radius over those poses (normalised force units; 0 when Q = 0).
+        Sum of the radii over the workspace / Q (normalised force units; 0 when Q = 0).
     radius : (P,) float
         Radius at every workspace pose (flat, C order of :attr:`Workspace.poses`); NaN where undefined.
     energy_s, metric_s : float
@@ -208,6 +260,10 @@ class ObjectResult:
         Defined poses every finger reaches (:attr:`SpatialField.all_reach`).
     positive : int
         Poses with a radius > 0.
+    defined : int
+        Poses where the object overlaps neither the palm nor an open finger.
+    m_avg_defined : float
+        Mean radius over the ``defined`` poses (the definition before 2026-12).
     """
 
     object: str
@@ -219,11 +275,14 @@ class ObjectResult:
     reached: int = 0
     all_reach: int = 0
     positive: int = 0
+    defined: int = 0
+    m_avg_defined: float = 0.0
 
     def to_dict(self) -> dict:
         """JSON-ready summary (without the radius array)."""
-        return {"object": self.object, "poses": self.Q, "reached_poses": self.reached,
+        return {"object": self.object, "poses": self.Q, "defined_poses": self.defined, "reached_poses": self.reached,
                 "all_fingers_reach": self.all_reach, "positive_radius": self.positive, "M_avg": self.m_avg,
+                "M_avg_defined": self.m_avg_defined,
                 "energy_s": round(self.energy_s, 3), "metric_s": round(self.metric_s, 3)}
 
 
@@ -279,7 +338,7 @@ PRESETS = {
 
 
 def hand_m_avg(hand, objects=DEFAULT_OBJECTS, *, preset: str = "standard", h: float = 0.025, progress=None,
-               **overrides) -> HandResult:
+               workspace: str = "fixed", **overrides) -> HandResult:
     """M_avg of one spatial hand over the workspace and the objects (module docstring).
 
     Parameters
@@ -288,7 +347,9 @@ def hand_m_avg(hand, objects=DEFAULT_OBJECTS, *, preset: str = "standard", h: fl
         A spatial hand, or a reference for :func:`cagekit.spatial.handfile.load_spatial_hand`
         (``spatial:NAME``, a YAML path).
     objects : Solid, spec string, or a sequence of them
-        Default :data:`DEFAULT_OBJECTS` (``cube:side=0.3``).
+        Default :data:`DEFAULT_OBJECTS` (three cubes, sides 0.3, 0.55, 0.8).
+    workspace : {"fixed", "palm"}
+        The workspace: the same for every hand (default) or sized to the hand's palm (before 2026-12).
     preset : str
         A key of :data:`PRESETS` (``test``, ``fast``, ``standard``, ``fine``).
     h : float
@@ -309,6 +370,8 @@ def hand_m_avg(hand, objects=DEFAULT_OBJECTS, *, preset: str = "standard", h: fl
 
     if preset not in PRESETS:
         raise UserError(f"unknown preset {preset!r}; allowed: {', '.join(PRESETS)}", source="preset")
+    if workspace not in WORKSPACES:
+        raise UserError(f"unknown workspace {workspace!r}; allowed: {', '.join(WORKSPACES)}", source="workspace")
     hand = load_spatial_hand(hand)
     if isinstance(objects, (str, Solid)):
         objects = [objects]
@@ -320,26 +383,31 @@ def hand_m_avg(hand, objects=DEFAULT_OBJECTS, *, preset: str = "standard", h: fl
     sizes = [default_sizes(f, cfg["budget"]) for f in hand.fingers]
     for spec in objects:
         solid = parse_solid(spec)
-        ws = Workspace.for_hand(hand, solid, n=cfg["n"], n_orient=cfg["n_orient"])
+        ws = (Workspace.study(solid, n=cfg["n"], n_orient=cfg["n_orient"]) if workspace == "fixed"
+              else Workspace.for_hand(hand, solid, n=cfg["n"], n_orient=cfg["n_orient"]))
         t1 = time.perf_counter()
         fld = compute_spatial_field(hand, solid, ws, per_joint=cfg["per_joint"], tendon_inputs=cfg["tendon_inputs"],
                                     h=h, sizes=sizes)
         t2 = time.perf_counter()
         r = field_radii(fld)
         t3 = time.perf_counter()
-        q = int(np.sum(fld.defined[:, 0]))
-        m = float(np.nanmean(r)) if q else 0.0
+        q_def = int(np.sum(fld.defined[:, 0]))
+        q = int(np.sum(fld.palm_ok[:, 0]))
+        m = float(np.nansum(r[fld.palm_ok[:, 0]]) / q) if q else 0.0
+        m_def = float(np.nanmean(r)) if q_def else 0.0
         res.append(ObjectResult(solid.spec, q, m, r, t2 - t1, t3 - t2, int(np.sum(fld.valid)),
-                                int(np.sum(fld.all_reach)), int(np.sum(r > 0))))
+                                int(np.sum(fld.all_reach)), int(np.sum(r > 0)), q_def, m_def))
         if progress is not None:
             progress(hand.name, solid.spec)
     m_avg = float(np.mean([o.m_avg for o in res]))
-    settings = {"preset": preset, **{k: (list(v) if isinstance(v, tuple) else v) for k, v in cfg.items()}, "h": h,
+    settings = {"preset": preset, "workspace": workspace, **{k: (list(v) if isinstance(v, tuple) else v) for k, v in cfg.items()}, "h": h,
                 "joint_grids": [list(s) for s in sizes], "objects": list(objects)}
     return HandResult(hand.name, hand.n_actuators, m_avg, tuple(res), time.perf_counter() - t0, settings,
                       hand.u_max)
 
 
-def rank_hands(hands, objects=DEFAULT_OBJECTS, *, preset: str = "standard", progress=None, **overrides):
+def rank_hands(hands, objects=DEFAULT_OBJECTS, *, preset: str = "standard", progress=None, workspace: str = "fixed",
+               **overrides):
     """:func:`hand_m_avg` of each hand; returns the results in the order given."""
-    return [hand_m_avg(h, objects, preset=preset, progress=progress, **overrides) for h in hands]
+    return [hand_m_avg(h, objects, preset=preset, progress=progress, workspace=workspace, **overrides)
+            for h in hands]

@@ -256,6 +256,14 @@ class SpatialHand(HandTotals):
     palm: tuple[float, float] = (0.5, 0.5)
     description: str = ""
     source: str = field(default="", compare=False)
+    #: Groups of (finger index, joint index) driven by one actuator with one set point (hand file key
+    #: ``shared_inputs``); the fingers still settle independently for a given command.
+    shared_inputs: tuple = ()
+
+    @property
+    def n_actuators(self) -> int:
+        """Actuators: the fingers' inputs, less one for every joint beyond the first in a shared group."""
+        return sum(f.n_actuators for f in self.fingers) - sum(len(g) - 1 for g in self.shared_inputs)
 
     @property
     def underactuated(self) -> bool:
@@ -266,5 +274,8 @@ class SpatialHand(HandTotals):
         return split_last_axis(inputs, [f.n_actuators for f in self.fingers])
 
     def to_dict(self) -> dict:
-        return {"name": self.name, "palm": list(self.palm), "description": self.description,
-                "fingers": [f.to_dict() for f in self.fingers]}
+        d = {"name": self.name, "palm": list(self.palm), "description": self.description,
+             "fingers": [f.to_dict() for f in self.fingers]}
+        if self.shared_inputs:
+            d["shared_inputs"] = [[list(p) for p in g] for g in self.shared_inputs]
+        return d

@@ -8,11 +8,13 @@
 # edges at x = +-0.33 (slide range [0, 0.33], the palm half-width, the documentation (Planar design study)), their first link
 # standing up at 0 and closing toward the centre (range [-pi/2, pi/2]); fingers 3, 4 face each other
 # along y on the palm circle of radius 0.25 (the 0.25 link, as in model_qf), their spread +-15 degrees
-# (30 degrees in all) about the opposed position.  Here each spread joint has its own actuator (12 in
-# all; the physical hand couples the two spreads through one servo: 11).
+# (30 degrees in all) about the opposed position.  As on the physical hand, one servo drives both spread
+# joints, mirrored (shared_inputs: finger 4 is the mirror image of finger 3, so one joint value spreads
+# them symmetrically): 11 actuators (docs: The model, Spatial hands).  The coupling is modelled at the command; for a
+# given command each finger settles independently.
 kind: spatial
 name: model_b
-description: "Model B (dissertation), 12 actuators modelled (11 servos on the real hand); sliders plus spread fingers."
+description: "Model B (dissertation), 11 actuators (one servo drives both spreads); sliders plus spread fingers."
 palm: [0.4, 0.4]
 link_radius: 0.08          # capsule links (about a 16 %-of-finger-length wide finger)
 fingers:
@@ -35,3 +37,5 @@ fingers:
     base: {origin: [0, 0, 0], x: [0, -1, 0], z: [0, 0, 1]}
     mirror: true
     joints: *spread
+shared_inputs:
+  - [[2, 0], [3, 0]]    # the spread joints of fingers 3 and 4: one servo
