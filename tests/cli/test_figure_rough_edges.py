@@ -349,3 +349,12 @@ def test_passive_design_space_text_is_readable():
     assert min(t.get_fontsize() for t in texts) >= 8.5
     assert {t.get_text() for t in texts} >= {"r_d/r_p = 0.75", "p_w = 0.65", "proximal link length l_p",
                                             "total cage score c_T"}
+
+
+def test_demo_help_lists_every_file_it_writes(capsys):
+    """Before: metric.png, which the demo writes, was not in its --help."""
+    rc, out, _ = run_cli(capsys, "demo", "--help")
+    assert rc == 0
+    text = " ".join(out.split())
+    for name in ("energy_K_NAME.png", "overview.png", "metric.png", "field.npz", "summary.json"):
+        assert name in text, name

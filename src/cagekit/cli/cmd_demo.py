@@ -49,9 +49,11 @@ def register(subparsers) -> None:
                     f"links, T42 proportions) for the object {OBJECT} over a {GRID[0]} x {GRID[1]} grid of "
                     f"positions and a library of {PER_JOINT} x {PER_JOINT} set points per finger, then draw the "
                     "energy maps of four representative inputs (open-ish, symmetric loose cage, symmetric "
-                    "squeeze, asymmetric). Writes one PNG per input, overview.png, field.npz and summary.json "
-                    "(per input: set point, where the object settles and its energy, valid / held / contact "
-                    "pose counts) into the output folder and prints where they are.",
+                    "squeeze, asymmetric). Writes one PNG per input (energy_K_NAME.png), overview.png (the four "
+                    "maps on one scale), metric.png (the manipulation metrics of the same field: radius maps and "
+                    "the force hulls at the best pose), field.npz and summary.json (per input: set point, where "
+                    "the object settles and its energy, valid / held / contact pose counts; the metric scores) "
+                    "into the output folder and prints where they are.",
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     p.add_argument("--out", default="cagekit-out", metavar="DIR",
