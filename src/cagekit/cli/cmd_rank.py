@@ -1,4 +1,4 @@
-"""``cagekit rank spatial``: rank spatial hands by their 6-D manipulability M_avg (SPEC sections 4, 8).
+"""``cagekit rank spatial``: rank spatial hands by their 6-D manipulability M_avg (docs: The model, The metrics; Spatial hands).
 
 Contract::
 
@@ -29,7 +29,7 @@ def register(subparsers) -> None:
     kinds = p.add_subparsers(dest="rank_kind", metavar="KIND", parser_class=type(p))
     s = kinds.add_parser(
         "spatial",
-        help="rank spatial hands (the library of SPEC section 8 by default) by M_avg",
+        help="rank spatial hands (the library of the documentation (The model, Spatial hands) by default) by M_avg",
         description="Rank spatial hands by M_avg, the mean 6-D manipulability radius over the workspace and the "
                     "objects (cagekit.spatial.metric). Presets set the resolution (workspace positions and orientations, "
                     "inputs per joint, joint grids): test (seconds), fast (minutes for the library), standard (the "
