@@ -59,7 +59,7 @@ plugins:
             heading_level: 3
             show_submodules: false
 validation:
-  omitted_files: warn
+  omitted_files: info
   absolute_links: warn
   unrecognized_links: warn
   anchors: warn

@@ -2,7 +2,7 @@
 
 Every command and sub-command of ``cagekit`` (as :func:`cagekit.cli.main.build_parser` builds them)
 gets a heading and its ``--help`` text, so the page cannot drift from the code.  The help is
-rendered at a fixed width of 100 columns, independent of the terminal that runs ``mkdocs``.
+rendered at a fixed width of 80 columns, independent of the terminal that runs ``mkdocs``.
 """
 
 from __future__ import annotations
@@ -44,7 +44,7 @@ def render() -> str:
     from cagekit.cli.main import build_parser
 
     old = os.environ.get("COLUMNS")
-    os.environ["COLUMNS"] = "100"
+    os.environ["COLUMNS"] = "82"  # argparse wraps at COLUMNS - 2: 80 columns fit the page
     try:
         parser = build_parser()
         out = [INTRO, "## Commands\n", "| command | what it does |\n| --- | --- |"]
