@@ -59,6 +59,7 @@ def test_huge_dpi_is_refused_with_one_line(tiny_field, tmp_path):
 
 
 @pytest.mark.parametrize("argv", [
+    ["plot", "metric", T42F, "--object", CIRCLE],
     ["plot", "plan", "LIB.npz"],
     ["plot", "graph", "LIB.npz"],
     ["plot", "validate", "RESULTS.json"],
@@ -358,3 +359,29 @@ def test_demo_help_lists_every_file_it_writes(capsys):
     text = " ".join(out.split())
     for name in ("energy_K_NAME.png", "overview.png", "metric.png", "field.npz", "summary.json"):
         assert name in text, name
+
+
+# --- plot metric reuses a field file -----------------------------------------------------------------------------
+def test_plot_metric_reuses_a_field_file(tmp_path, capsys):
+    """Before: plot metric took only a HAND (and --object was required), so a saved field was computed again."""
+    grid = ["--nx", "8", "--ny", "4", "--per-joint", "3"]
+    npz = tmp_path / "f.npz"
+    rc, _, err = run_cli(capsys, "field", T42F, "--object", CIRCLE, *grid, "--out", str(npz), "--quiet")
+    assert rc == 0, err
+    from_file = json.loads(run_cli(capsys, "plot", "metric", str(npz), "--out", str(tmp_path / "a.png"),
+                                   "--json")[1])
+    computed = json.loads(run_cli(capsys, "plot", "metric", T42F, "--object", CIRCLE, *grid, "--out",
+                                  str(tmp_path / "b.png"), "--json")[1])
+    assert from_file["object"] == computed["object"] == CIRCLE
+    for key in ("H_O", "Q", "pose", "radius", "cage_radius"):
+        assert from_file[key] == computed[key], key
+    assert from_file["Q"] > 0 and from_file["H_O"] > 0
+    assert_png(tmp_path / "a.png")
+
+
+def test_plot_metric_field_file_errors(tmp_path, capsys, tiny_field):
+    rc, _, err = run_cli(capsys, "plot", "metric", str(tiny_field), "--nx", "10", "--out", str(tmp_path / "a.png"))
+    assert rc == 2 and err.strip() == ("cagekit: error: --nx: applies when the field is computed (a HAND with "
+                                       "--object); a field file has its own grid and set points")
+    rc, _, err = run_cli(capsys, "plot", "metric", T42F, "--out", str(tmp_path / "a.png"))
+    assert rc == 2 and err.startswith("cagekit: error: --object: is required with a HAND")

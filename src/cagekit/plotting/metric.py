@@ -174,6 +174,10 @@ def draw_vector_slice(ax, plain: np.ndarray, scaled: np.ndarray, r_plain: float,
         ax.legend(loc="upper left", fontsize=6.5, frameon=True, framealpha=0.85)
 
 
+#: Size (inches) of :func:`metric_figure` (``cagekit plot metric``).
+FIGSIZE = (13.0, 9.4)
+
+
 def metric_figure(field, score, pose_index=None, *, containment: bool = True, dpi: int = 120):
     """The metric figure of one object: radius maps and the force sets at one pose.
 
@@ -193,7 +197,7 @@ def metric_figure(field, score, pose_index=None, *, containment: bool = True, dp
     g = field.grid
     if pose_index is None:
         pose_index = best_pose_index(score)
-    fig = Figure(figsize=(13.0, 9.4), dpi=dpi)
+    fig = Figure(figsize=FIGSIZE, dpi=dpi)
     d = score.dims
     gs = fig.add_gridspec(2, 6, height_ratios=[1.0, 1.0], hspace=0.32, wspace=0.9)
     ax_r = fig.add_subplot(gs[0, 0:3])
