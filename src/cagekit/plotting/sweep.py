@@ -63,7 +63,7 @@ def planar_design_space(rows: list[dict], config: dict, path=None, *, title: str
     """One block per topology: H over (p, d) (phi sub-cells for prismatic joints), the no-caging
     analogue beside it on the same scale, and the best design drawn open.  Returns the figure.
 
-    Blocks are laid out up to three across (one topology: one block, the figure as wide as it);
+    Blocks are laid out up to two across (one topology: one block, the figure as wide as it);
     ``title`` replaces the default title, ``subtitle`` adds a line under it (e.g. how H is normalised)."""
     import matplotlib
 
@@ -73,7 +73,7 @@ def planar_design_space(rows: list[dict], config: dict, path=None, *, title: str
     from cagekit.design.topologies import PlanarDesign
 
     topologies = [t for t in config["topologies"] if any(r["params"].get("topology") == t for r in rows)]
-    ncol = max(1, min(3, len(topologies)))
+    ncol = max(1, min(2, len(topologies)))  # two across: readable when the page shows the PNG at its width
     nrow = int(np.ceil(len(topologies) / ncol))
     head = 0.9 + (0.3 if subtitle else 0.0) + (0.25 if ncol == 1 else 0.0)
     fig = plt.figure(figsize=(6.6 * ncol, 3.1 * nrow + head), layout="constrained")
@@ -84,7 +84,7 @@ def planar_design_space(rows: list[dict], config: dict, path=None, *, title: str
         sf = subs[k // ncol][k % ncol]
         trows = [r for r in rows if r["params"].get("topology") == t]
         img, sub_r, sub_c, nd = _layout(trows, t, config["p_values"], config["d_values"], config["phi_values"])
-        axs = sf.subplots(1, 3, gridspec_kw={"width_ratios": [1, 1, 0.7]})
+        axs = sf.subplots(1, 3, gridspec_kw={"width_ratios": [1, 1, 0.9]})
         for ax, key, vm, name, cl in ((axs[0], "H", vmax, "H (caging)", "H, caging manipulability"),
                                       (axs[1], "H_free", vmax_f, "no caging", "H without caging")):
             m = ax.imshow(img[key], origin="lower", cmap="viridis", vmin=0, vmax=vm, aspect="auto",
@@ -113,7 +113,7 @@ def planar_design_space(rows: list[dict], config: dict, path=None, *, title: str
               else f"H to {vmax:.3g}, no caging to {vmax_f:.3g}")
     if title is None:
         title = "Planar design space: H over half palm width p and distal length d"
-        title += ("\n" if ncol == 1 else " ") + f"({shared})"
+        title += f"\n({shared})"
     fig.suptitle(title + (f"\n{subtitle}" if subtitle else ""), fontsize=FONT["suptitle"])
     if path is not None:
         fig.savefig(path, dpi=dpi)
