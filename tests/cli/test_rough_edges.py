@@ -243,3 +243,46 @@ def test_readme_python_api_snippet_gives_energies_and_forces():
         assert np.nanmax(np.abs(w[k][valid])) > 0.1
     assert np.allclose(field.inputs[ns["closing"]], [[2.0944, 0.6981, 2.0944, 0.6981], [1.7453, 0.8727, 1.7453, 0.8727],
                                                       [2.0944, 0.6981, 1.3963, 1.0472]], atol=1e-4)
+
+
+# --- objects: non-convex polygons and unions from the command line ---------------------------------------
+L_POLY = "polygon:vertices=-0.15 -0.15;0.15 -0.15;0.15 -0.05;-0.05 -0.05;-0.05 0.15;-0.15 0.15"
+L_UNION = ("union:polygon:vertices=-0.15 -0.15;0.15 -0.15;0.15 -0.05;-0.15 -0.05|"
+           "rect:width=0.1,height=0.3|polygon:vertices=-0.15 -0.15;-0.05 -0.15;-0.05 0.15;-0.15 0.15")
+
+
+def test_energy_of_a_non_convex_polygon_and_of_the_same_union(capsys):
+    import json
+
+    argv = ["--pose=0.05,0.45,0.3", "--setpoint=2.2,0.8,2.2,0.8", "--json"]
+    fast = json.loads(run_cli(capsys, "energy", T42F, "--object", L_POLY, *argv)[1])
+    ref = json.loads(run_cli(capsys, "energy", T42F, "--object", L_POLY, *argv, "--engine", "reference")[1])
+    assert fast["valid"] and fast["energy"] == pytest.approx(1.02127, abs=1e-4)
+    assert fast["energy"] == pytest.approx(ref["energy"], abs=1e-4)  # the reference solver agrees
+    # the union of the L's two arms (and a rectangle inside them) is the same object
+    union_rect = L_UNION.replace("rect:width=0.1,height=0.3|", "")
+    uni = json.loads(run_cli(capsys, "energy", T42F, "--object", union_rect, *argv)[1])
+    assert uni["energy"] == pytest.approx(fast["energy"], abs=1e-9)
+
+
+def test_a_field_of_a_non_convex_polygon_round_trips(capsys, tmp_path):
+    import numpy as np
+
+    from cagekit.energy.field import load_field
+
+    out = tmp_path / "L.npz"
+    rc, _, err = run_cli(capsys, "field", T42F, "--object", L_POLY, "--nx", "5", "--ny", "4", "--nbeta", "3",
+                         "--per-joint", "2", "--quiet", "--out", str(out))
+    assert rc == 0, err
+    f = load_field(out)
+    assert f.shape.spec == L_POLY and len(f.shape.polys) == 2 and np.allclose(f.shape.outline()[:, 0].min(), -0.15)
+    rc, _, err = run_cli(capsys, "plot", "field", str(out), "--out", str(tmp_path / "L.png"))
+    assert rc == 0, err
+
+
+def test_object_help_documents_polygons_and_unions(capsys, monkeypatch):
+    monkeypatch.setenv("COLUMNS", "1000")  # no line breaks inside words
+    rc, out, _ = run_cli(capsys, "field", "--help")
+    flat = " ".join(out.split())
+    assert rc == 0 and "union:PART|PART|..." in flat and "non-convex polygon is split into convex parts" in flat
+    assert "disc:x=X,y=Y,radius=R" in flat

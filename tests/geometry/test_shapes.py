@@ -120,13 +120,12 @@ def test_parse_object_unknown_kind_lists_what_is_allowed(spec):
         assert "vertices=" in msg
 
 
-def test_non_convex_polygon_rejected():
-    # An arrow head: (0.5, 0.2) is a reflex vertex, inside the hull of the others.
-    with pytest.raises(UserError, match="convex") as exc:
-        polygon([(0, 0), (1, 0), (1, 1), (0.5, 0.2), (0, 1)])
-    assert exc.value.field == "vertices"
-    with pytest.raises(UserError, match="convex"):
-        parse_object("polygon:vertices=0 0;1 0;1 1;0.5 0.2;0 1")
+def test_non_convex_polygon_is_a_union_of_convex_parts():
+    # An arrow head: (0.5, 0.2) is a reflex vertex, inside the hull of the others (refused before
+    # issue 19; now split into convex parts, tests/geometry/test_nonconvex.py).
+    s = polygon([(0, 0), (1, 0), (1, 1), (0.5, 0.2), (0, 1)])
+    assert s.kind == "polygon" and len(s.polys) == 3 and not s.convex  # diagonals from the reflex vertex
+    assert parse_object("polygon:vertices=0 0;1 0;1 1;0.5 0.2;0 1") == s
 
 
 def test_constructor_errors_name_the_field():

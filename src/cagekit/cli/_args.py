@@ -80,6 +80,10 @@ def check_nbeta(option: str, value: int) -> int:
 
 HAND_HELP = "the hand: a YAML hand file or a built-in hand builtin:NAME (e.g. builtin:t42f)"
 OBJECT_HELP = ("the object, as a spec string: circle:radius=R, square:side=S, rect:width=W,height=H, "
-               "egg:r1=R1,r2=R2,offset=D or 'polygon:vertices=X1 Y1;X2 Y2;...' (normalised lengths)")
+               "egg:r1=R1,r2=R2,offset=D, 'polygon:vertices=X1 Y1;X2 Y2;...' (vertices in order around the "
+               "boundary; a non-convex polygon is split into convex parts), disc:x=X,y=Y,radius=R (a circle off "
+               "the reference point, for unions) or 'union:PART|PART|...' (parts that overlap or touch, e.g. "
+               "'union:rect:width=0.4,height=0.1|disc:x=0.2,y=0,radius=0.08'); lengths in the hand's unit, "
+               "the body origin (0, 0) is the point the pose grid places")
 SETPOINT_HELP = ("commanded set points T1,T2,..., finger by finger, joint by joint (rad for revolute joints, "
                  "extension for prismatic ones); write --setpoint=... when the first value is negative")

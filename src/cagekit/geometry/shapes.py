@@ -1,9 +1,11 @@
 """Planar rigid objects.
 
-A :class:`Shape` is an immutable convex object described in its own body frame as a union of
-primitives (discs and convex polygons); that covers circles, squares, rectangles, any convex
-polygon and the dissertation's "egg" (the convex hull of two circles), and it lets every shape use
-the same exact distance kernels.
+A :class:`Shape` is an immutable object described in its own body frame as a union of primitives
+(discs and convex polygons); that covers circles, squares, rectangles, any convex polygon, the
+dissertation's "egg" (the convex hull of two circles), non-convex simple polygons (split into convex
+parts, :mod:`cagekit.geometry.decompose`) and unions of these (``union:PART|PART|...``, with
+off-centre discs ``disc:x=X,y=Y,radius=R``), and it lets every shape use the same exact distance
+kernels.
 
 A pose is ``(x, y, beta)``: the body frame's origin in the hand frame and its rotation (rad,
 counter-clockwise).
@@ -20,17 +22,18 @@ import numpy as np
 
 from cagekit.errors import UserError
 
-__all__ = ["Shape", "circle", "square", "rectangle", "egg", "polygon", "parse_object"]
+__all__ = ["Shape", "circle", "square", "rectangle", "egg", "polygon", "disc", "union", "parse_object"]
 
 
 @dataclass(frozen=True)
 class Shape:
-    """A convex planar object as a union of discs and convex polygons in its body frame.
+    """A planar object as a union of discs and convex polygons in its body frame.
 
     Attributes
     ----------
     kind : str
-        ``circle``, ``square``, ``rect``, ``egg`` or ``polygon``.
+        ``circle``, ``square``, ``rect``, ``egg``, ``polygon`` (convex: one primitive; non-convex: its
+        convex parts), ``disc`` (a circle off the reference point) or ``union``.
     spec : str
         The canonical spec string (``circle:radius=0.15``); it identifies the shape.
     discs : tuple of (cx, cy, r)
@@ -40,6 +43,8 @@ class Shape:
     rotational : bool
         False for shapes whose energy does not depend on beta (a circle centred on its reference
         point); fields then use a single orientation.
+    boundary : tuple of (x, y)
+        The outline of a non-convex polygon (counter-clockwise), for figures; empty otherwise.
     """
 
     kind: str
@@ -47,6 +52,7 @@ class Shape:
     discs: tuple = ()
     polys: tuple = ()
     rotational: bool = True
+    boundary: tuple = field(default=(), compare=False, repr=False)
     _cache: dict = field(default_factory=dict, init=False, repr=False, compare=False, hash=False)
 
     # --- arrays for the kernels -------------------------------------------------------------
@@ -99,7 +105,7 @@ class Shape:
     @cached_property
     def diameter(self) -> float:
         """Width of the object: the largest distance between two of its boundary points."""
-        pts = self.outline(720)
+        pts = self._hull_points(720)
         d = pts[:, None, :] - pts[None, :, :]
         return float(np.sqrt((d**2).sum(-1)).max())
 
@@ -121,8 +127,39 @@ class Shape:
             h = np.maximum(h, (u @ p.T).max(axis=-1))
         return h
 
+    @property
+    def convex(self) -> bool:
+        """Whether the shape is convex (every kind but non-convex polygons, off-centre discs' unions and
+        unions of several primitives)."""
+        return not (self.kind == "union" or (self.kind == "polygon" and len(self.polys) > 1))
+
     def outline(self, n: int = 256, pose=None) -> np.ndarray:
-        """Boundary points, (m, 2), counter-clockwise, in the body frame or at ``pose`` (x, y, beta)."""
+        """Boundary points, (m, 2), counter-clockwise, in the body frame or at ``pose`` (x, y, beta).
+
+        Convex shapes: the convex hull of the primitives (discs as ``n`` points).  A non-convex polygon:
+        its own vertices.  Other unions: the outer boundary traced by
+        :func:`cagekit.geometry.decompose.union_outline` (the hull where that fails).
+        """
+        if self.boundary:
+            pts = np.asarray(self.boundary, dtype=float)
+        elif not self.convex and len(self.discs) + len(self.polys) > 1:
+            from cagekit.geometry.decompose import union_outline
+
+            key = ("outline", int(n))
+            if key not in self._cache:  # traced once per size (about a second for a few discs)
+                try:
+                    self._cache[key] = union_outline(self.discs, self.polys, n)
+                except ValueError:
+                    self._cache[key] = self._hull_points(n)
+            pts = self._cache[key]
+        else:
+            pts = self._hull_points(n)
+        if pose is not None:
+            pts = transform_points(pts, pose)
+        return pts
+
+    def _hull_points(self, n: int) -> np.ndarray:
+        """Boundary points of the convex hull of the primitives (discs as ``n`` points), counter-clockwise."""
         pts = []
         for cx, cy, r in self.discs:
             t = np.linspace(0.0, 2 * np.pi, n, endpoint=False)
@@ -134,8 +171,6 @@ class Shape:
             from scipy.spatial import ConvexHull
 
             pts = pts[ConvexHull(pts).vertices]
-        if pose is not None:
-            pts = transform_points(pts, pose)
         return pts
 
     def __hash__(self) -> int:
@@ -228,15 +263,19 @@ def _boundary_order(hull_indices, n: int) -> bool:
 
 
 def polygon(vertices, *, source: str | None = None) -> Shape:
-    """A convex polygon with the given vertices (body frame); at least 3, distinct, not collinear.
+    """A simple polygon with the given vertices (body frame); at least 3, distinct, positive area.
 
     The vertices are listed in order around the boundary, counter-clockwise or clockwise, starting
-    anywhere (the shape stores them counter-clockwise).  Every vertex must be a corner of the convex
-    hull (a concave polygon is rejected), and an order whose edges cross (a self-intersecting polygon,
-    whose hull would be a different shape) is rejected too.  A closing vertex equal to the first one
-    (``0 0;1 0;0 1;0 0``) is dropped.
+    anywhere (the shape stores them counter-clockwise, from the lowest x, then y).  A convex polygon is
+    one primitive.  A non-convex one (a reflex vertex, e.g. an L or a star) is stored as a union of
+    convex parts (:func:`cagekit.geometry.decompose.convex_parts`: ear clipping merged greedily), whose
+    union is the polygon exactly; its outline is kept for figures.  An order whose edges cross (a
+    self-intersecting polygon) is rejected.  Vertices on the straight line between their neighbours
+    are dropped, and so is a closing vertex equal to the first one (``0 0;1 0;0 1;0 0``).
     """
     from scipy.spatial import ConvexHull, QhullError
+
+    from cagekit.geometry import decompose as dc
 
     try:
         v = np.asarray(vertices, dtype=float)
@@ -248,26 +287,96 @@ def polygon(vertices, *, source: str | None = None) -> Shape:
         raise UserError("vertices must be finite numbers (no NaN or inf)", source=source, field="vertices")
     if len(v) > 3 and np.array_equal(v[0], v[-1]):
         v = v[:-1]  # a closed ring: the last vertex repeats the first
+    if len(np.unique(v, axis=0)) != len(v):
+        raise UserError("the vertices must be distinct (a vertex is repeated)", source=source, field="vertices")
     try:
         hull = ConvexHull(v)
     except QhullError:
         raise UserError("the vertices are collinear or coincide: a polygon needs positive area",
                         source=source, field="vertices") from None
-    if len(hull.vertices) != len(np.unique(v, axis=0)):
-        raise UserError("the polygon must be convex (every vertex on its convex hull)", source=source,
-                        field="vertices")
-    if len(np.unique(v, axis=0)) != len(v):
-        raise UserError("the vertices must be distinct (a vertex is repeated)", source=source, field="vertices")
-    if not _boundary_order(hull.vertices, len(v)):
-        raise UserError("the vertices must be listed in order around the boundary (counter-clockwise or "
-                        "clockwise); in the order given the edges cross (a self-intersecting polygon)",
-                        source=source, field="vertices")
-    ccw = v[hull.vertices]  # qhull returns 2-D hull vertices counter-clockwise
-    first = min(range(len(ccw)), key=lambda i: (ccw[i, 0], ccw[i, 1]))
-    ccw = np.roll(ccw, -first, axis=0)  # canonical start: the lowest x (then y), whatever the input order
-    poly = tuple((float(a), float(b)) for a, b in ccw)
+    crossing = UserError("the vertices must be listed in order around the boundary (counter-clockwise or "
+                         "clockwise); in the order given the edges cross (a self-intersecting polygon)",
+                         source=source, field="vertices")
+    if len(hull.vertices) == len(v):
+        if not _boundary_order(hull.vertices, len(v)):
+            raise crossing
+        ring = v[hull.vertices]  # qhull returns 2-D hull vertices counter-clockwise
+    else:
+        problem = dc.simple_polygon_problem(v)
+        if problem == "crossing":
+            raise crossing
+        if problem == "area":
+            raise UserError("the vertices are collinear or coincide: a polygon needs positive area",
+                            source=source, field="vertices")
+        ring = dc.drop_collinear(v if dc.signed_area(v) > 0 else v[::-1])
+    first = min(range(len(ring)), key=lambda i: (ring[i, 0], ring[i, 1]))
+    ring = np.roll(ring, -first, axis=0)  # canonical start: the lowest x (then y), whatever the input order
+    poly = tuple((float(a), float(b)) for a, b in ring)
     spec = "polygon:vertices=" + ";".join(f"{_fmt(a)} {_fmt(b)}" for a, b in poly)
-    return Shape("polygon", spec, polys=(poly,))
+    if dc.is_convex(ring):
+        return Shape("polygon", spec, polys=(poly,))
+    try:
+        parts = dc.convex_parts(np.array(poly))
+    except ValueError:
+        raise UserError("cannot split this polygon into convex parts (nearly degenerate vertices)",
+                        source=source, field="vertices") from None
+    return Shape("polygon", spec, polys=tuple(tuple((float(a), float(b)) for a, b in p) for p in parts),
+                 boundary=poly)
+
+
+def disc(x: float, y: float, radius: float, *, source: str | None = None) -> Shape:
+    """A circle of the given radius centred at (x, y) of the body frame: a part of a :func:`union`
+    (off its reference point it turns with the object, so it is rotational)."""
+    r = _positive("radius", radius, source)
+    for name, c in (("x", x), ("y", y)):
+        if not (isinstance(c, (int, float)) and math.isfinite(c)):
+            raise UserError(f"must be a finite number, got {c!r}", source=source, field=name)
+    spec = f"disc:x={_fmt(x)},y={_fmt(y)},radius={_fmt(r)}"
+    return Shape("disc", spec, discs=((float(x), float(y), r),), rotational=(x, y) != (0, 0))
+
+
+def union(parts, *, source: str | None = None) -> Shape:
+    """The union of shapes (their primitives together, in one body frame), e.g. an L from two
+    rectangles' polygons or a polygon with a disc at one end.
+
+    The parts must overlap or touch: one rigid object (a UserError names a part that lies apart).  A
+    union of unions is flattened.  Its reference point, the origin the pose grid places, is the body
+    frame's origin of the parts' coordinates.
+    """
+    from cagekit.geometry.decompose import primitive_distance
+
+    flat = []
+    for p in parts:
+        p = parse_object(p, source=source or "--object")
+        flat += list(_union_parts(p))
+    if len(flat) < 2:
+        raise UserError(f"a union needs at least two parts, got {len(flat)}", source=source)
+    discs = tuple(d for p in flat for d in p.discs)
+    polys = tuple(q for p in flat for q in p.polys)
+    prims = [("d", d) for d in discs] + [("p", np.asarray(q, dtype=float)) for q in polys]
+    owner = [k for k, p in enumerate(flat) for _ in p.discs] + [k for k, p in enumerate(flat) for _ in p.polys]
+    scale = max(1e-300, max(Shape("union", "", discs=discs, polys=polys).radius, 1e-300))
+    seen, todo = {0}, [0]  # connected primitives, from the first
+    while todo:
+        i = todo.pop()
+        for j in range(len(prims)):
+            if j not in seen and primitive_distance(prims[i], prims[j]) <= 1e-9 * scale:
+                seen.add(j)
+                todo.append(j)
+    if len(seen) < len(prims):
+        k = owner[min(set(range(len(prims))) - seen)]
+        raise UserError(f"the parts of a union must overlap or touch (one rigid object); part {k + 1} "
+                        f"({flat[k].spec}) lies apart from part 1", source=source)
+    rotational = bool(polys) or any((cx, cy) != (0.0, 0.0) for cx, cy, _ in discs)
+    spec = "union:" + "|".join(p.spec for p in flat)
+    return Shape("union", spec, discs=discs, polys=polys, rotational=rotational)
+
+
+def _union_parts(shape: Shape):
+    """The parts of ``shape`` as a union's parts: a union's own parts (flattened), else itself."""
+    if shape.kind != "union":
+        return (shape,)
+    return tuple(parse_object(t) for t in shape.spec.split(":", 1)[1].split("|"))
 
 
 _KINDS = {
@@ -276,17 +385,21 @@ _KINDS = {
     "rect": (rectangle, ("width", "height")),
     "rectangle": (rectangle, ("width", "height")),
     "egg": (egg, ("r1", "r2", "offset")),
+    "disc": (disc, ("x", "y", "radius")),
 }
 
 _ALLOWED = "circle:radius=R, square:side=S, rect:width=W,height=H, egg:r1=R1,r2=R2,offset=D, " \
-           "polygon:vertices=X1 Y1;X2 Y2;X3 Y3"
+           "polygon:vertices=X1 Y1;X2 Y2;X3 Y3 (convex or not), disc:x=X,y=Y,radius=R, union:PART|PART|..."
 
 
 def parse_object(spec: str | Shape, *, source: str = "--object") -> Shape:
     """Parse a compact object spec such as ``circle:radius=0.15`` or ``rect:width=0.4,height=0.3``.
 
-    ``polygon:vertices=0 0;0.2 0;0.1 0.2`` gives a convex polygon (vertices in boundary order, see
-    :func:`polygon`).  Each parameter is given once.  Errors name what is allowed.
+    ``polygon:vertices=0 0;0.2 0;0.1 0.2`` gives a polygon, convex or not (vertices in boundary order,
+    see :func:`polygon`); ``disc:x=0.1,y=0,radius=0.05`` a circle off the reference point;
+    ``union:PART|PART|...`` the union of parts given as specs (:func:`union`), e.g.
+    ``union:polygon:vertices=0 0;0.3 0;0.3 0.1;0 0.1|disc:x=0.3,y=0.05,radius=0.08``.  Each parameter
+    is given once.  Errors name what is allowed.
 
     Examples
     --------
@@ -305,6 +418,12 @@ def parse_object(spec: str | Shape, *, source: str = "--object") -> Shape:
     if not m:
         raise UserError(f"cannot read object spec {text!r}; expected one of: {_ALLOWED}", source=source)
     kind, rest = m.group(1).lower(), m.group(2)
+    if kind == "union":
+        parts = [t.strip() for t in rest.split("|")]
+        if any(not t for t in parts):
+            raise UserError(f"a union is union:PART|PART|... (object specs separated by '|'), got {text!r}",
+                            source=source)
+        return union(parts, source=source)
     if kind == "polygon":
         m2 = re.fullmatch(r"\s*vertices\s*=\s*(.+)", rest)
         if not m2:
