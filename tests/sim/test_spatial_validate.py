@@ -1,0 +1,45 @@
+"""Spatial physics validation (cagekit.sim.spatial_validate): MuJoCo against the 6-D energy model."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+pytest.importorskip("mujoco")
+
+
+def test_model_b_cube_three_trials(tmp_path, capsys):
+    """Model B + cube, frictionless, seed 1: the first motion follows -grad U (median cosine over the three
+    trials measured 0.998; > 0.9 asserted) and the object settles where the model's descent ends (median
+    0.047 finger lengths; < 0.1 asserted).  The JSON rows carry the planar validate keys."""
+    from cagekit.cli.main import main
+
+    out = tmp_path / "v.json"
+    assert main(["validate", "spatial:model_b", "--object", "cube:side=0.3", "--friction", "0", "--trials", "3",
+                 "--seed", "1", "--out", str(out), "--json", "--quiet"]) == 0
+    rows = json.loads(capsys.readouterr().out)
+    assert len(rows) == 1
+    r = rows[0]
+    for key in ("friction", "trials", "settle_error_median", "settle_error_p90", "direction_cosine_median", "ejected",
+                "distinct", "direction_trials", "stuck", "settle_error_median_all", "direction_cosine_median_all",
+                "rested", "settle_position_error_median", "settle_orientation_error_median"):
+        assert key in r
+    assert r["trials"] == 3 and r["rested"] == 3
+    assert r["direction_cosine_median_all"] > 0.9
+    assert r["settle_error_median_all"] < 0.1
+    res = json.loads(out.read_text())
+    assert res["kind"] == "spatial" and len(res["trials"]) == 3
+    assert np.isfinite(res["trials"][0]["force"]).all()
+    fig = tmp_path / "v.png"
+    assert main(["plot", "validate", str(out), "--out", str(fig)]) == 0 and fig.stat().st_size > 10_000
+
+
+def test_spatial_validate_refusals(capsys):
+    from cagekit.cli.main import main
+
+    assert main(["validate", "spatial:model_b", "--object", "cube:side=0.3", "--protocol", "free"]) == 2
+    assert "held protocol only" in capsys.readouterr().err
+    assert main(["validate", "spatial:t42", "--object", "cube:side=0.3", "--trials", "1"]) == 2
+    assert "tendon-driven" in capsys.readouterr().err
