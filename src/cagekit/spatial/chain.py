@@ -205,9 +205,9 @@ class ChainFinger(ChainArrays):
 
     @property
     def reach(self) -> float:
-        """An upper bound of the distance from the base origin to any point of the finger."""
-        return float(np.linalg.norm(self.joints[0].frame[:3, 3]) + sum(j.reach for j in self.joints)
-                     + self.max_radius)
+        """An upper bound of the distance from :attr:`base_origin` (the first joint's origin) to any point of
+        the finger."""
+        return float(sum(j.reach for j in self.joints) + self.max_radius)
 
     @property
     def base_origin(self) -> np.ndarray:
