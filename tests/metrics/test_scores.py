@@ -180,12 +180,14 @@ def test_hand_scores_and_the_json_contract(capsys):
         argv += ["--object", s]
     assert main(argv) == 0
     out = json.loads(capsys.readouterr().out)
-    assert list(out) == ["H", "M_avg", "U_max", "normalisation", "containment", "objects"]
+    assert list(out) == ["H", "M_avg", "U_max", "normalisation", "containment", "objects", "grid"]
     assert out["normalisation"] == "workspace" and out["containment"] is False
+    assert out["grid"] == {"nx": 8, "ny": 5, "nbeta": 3, "per_joint": PER_JOINT}  # the scores depend on it
     assert [o["object"] for o in out["objects"]] == specs
     for o in out["objects"]:
         assert list(o) == ["object", "H_O", "Q", "mean_radius", "mean_cage_radius", "Q_valid", "Q_workspace",
-                           "H_O_per_valid", "H_O_workspace", "normalisation"]
+                           "H_O_per_valid", "H_O_workspace", "normalisation", "grid"]
+        assert o["grid"] == {"nx": 8, "ny": 5, "nbeta": 1 if o["object"].startswith("circle") else 3}
         assert o["Q"] == o["Q_workspace"] >= o["Q_valid"] > 0 and o["H_O"] == o["H_O_workspace"]
         assert isinstance(o["Q"], int) and o["Q"] > 0
         assert all(isinstance(o[k], float) for k in ("H_O", "mean_radius", "mean_cage_radius"))
@@ -196,6 +198,9 @@ def test_hand_scores_and_the_json_contract(capsys):
     hand = t42f()
     shapes = [circle(0.15), square(0.3)]
     res = hand_scores(hand, shapes, grids=[small_grid(hand, s) for s in shapes], per_joint=PER_JOINT)
+    del out["grid"]
+    for o in out["objects"]:
+        del o["grid"]
     assert res.to_dict(specs) == out
 
 
@@ -239,7 +244,7 @@ def test_merged_finger_states_give_the_radii_of_every_pair():
     poses = field.grid.flat[idx]
     merged = _cage_radius(field, vecs, pts, poses, True, merge=True)
     every = _cage_radius(field, vecs, pts, poses, True, merge=False)
-    assert (every > 0).sum() > 10
+    assert (every > 0).sum() >= 10  # enough caged poses to compare (10 with the gap rule's side-width size)
     assert_allclose(merged, every, rtol=1e-12, atol=0)
     # the classes are real: fewer distinct states than set points at most poses
     S = vecs[0].shape[0]

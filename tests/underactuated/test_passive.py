@@ -195,7 +195,12 @@ def test_score_passive_front():
     d = passive_design_space()[12345]
     res = score_passive(d)
     assert set(res) == {"c_T", "radii", "parts", "counts", "caged_points"}
-    assert res["c_T"] == pytest.approx(passive_cage_score(*d.values), abs=1e-12)
+    # The study reads p_w as the palm centre to each finger base: the kernels' whole palm is 2 p_w.
+    v = list(d.values)
+    v[6] = 2 * v[6]
+    assert res["c_T"] == pytest.approx(passive_cage_score(*v), abs=1e-12)
+    full = score_passive(d, passive_config(palm="full"))
+    assert full["c_T"] == pytest.approx(passive_cage_score(*d.values), abs=1e-12)
     assert res["c_T"] == pytest.approx(np.mean(res["parts"]), abs=1e-12)
     assert res["caged_points"] == sum(res["counts"]) > 0
     assert score_passive((d.id, d.params()), passive_config()) == res

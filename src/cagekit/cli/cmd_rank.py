@@ -44,7 +44,12 @@ def register(subparsers) -> None:
                         "'cagekit import') (default: all built-ins)")
     s.add_argument("--object", action="append", metavar="SPEC",
                    help="objects: cube:side=S, box:x=X,y=Y,z=Z or sphere:radius=R; repeat for several "
-                        "(default cube:side=0.3)")
+                        "(default three cubes, sides 0.3, 0.55 and 0.8: half-sides over the planar study's radii "
+                        "0.15-0.40; M_avg is their mean)")
+    s.add_argument("--workspace", choices=("fixed", "palm"), default="fixed",
+                   help="fixed (default): the same workspace for every hand, x, y in [-0.5, 0.5] about the palm "
+                        "centre, and M_avg = the sum of the radii over it / its palm-free poses (unreachable poses "
+                        "0); palm: sized to each hand's palm (the definition before 2026-12)")
     s.add_argument("--preset", choices=("test", "fast", "standard", "fine"), default="standard",
                    help="resolution (default standard: the whole library in about 9 minutes on two cores, the "
                         "Allegro in about 2.5; fast: a few minutes; test: seconds)")
@@ -103,7 +108,7 @@ def run_spatial(args) -> int:
     t0 = time.perf_counter()
     results = []
     for h in hands:
-        r = hand_m_avg(h, objects, preset=args.preset)
+        r = hand_m_avg(h, objects, preset=args.preset, workspace=args.workspace)
         results.append((h, r))
         if not args.quiet:
             print(f"cagekit: {h.name}: M_avg {r.m_avg:.4g} ({h.n_actuators} actuators, {r.elapsed_s:.1f} s)",
@@ -117,7 +122,7 @@ def run_spatial(args) -> int:
             d["underactuated"] = h.underactuated
         rows.append(d)
     # The preset is recorded always (report --spatial and plot spatial ranking name it).
-    out = {"elapsed_s": round(elapsed, 3), "preset": args.preset, "hands": rows}
+    out = {"elapsed_s": round(elapsed, 3), "preset": args.preset, "workspace": args.workspace, "hands": rows}
     if args.detail:
         out["peak_rss_mb"] = round(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024, 1)
         out["objects"] = objects

@@ -27,7 +27,7 @@ def run(args) -> int:
     from cagekit.design.passive import passive_summary
     from cagekit.design.store import read_store
     from cagekit.errors import UserError
-    from cagekit.plotting.sweep import passive_design_space, planar_design_space
+    from cagekit.plotting.sweep import passive_definition, passive_design_space, planar_definition, planar_design_space
 
     from cagekit.cli._args import check_output_path
 
@@ -53,7 +53,8 @@ def run(args) -> int:
         config["planar sweep"] = _store_config(meta)
         if refined:
             config["planar refinement stage"] = _store_config(rmeta)
-        lines += ["## Planar design space", "", f"{s['designs']} designs from `{args.planar}`.", "",
+        lines += ["## Planar design space", "", f"{s['designs']} designs from `{args.planar}`; "
+                  f"{planar_definition(meta['config'])}.", "",
                   "![planar design space](planar_design_space.png)", ""]
         if refined:
             from cagekit.design.refine import describe_levels
@@ -69,7 +70,7 @@ def run(args) -> int:
         lines.append("")
     if args.passive:
         meta, rows = passive
-        s = passive_summary(rows, 0.0)
+        s = passive_summary(rows, 0.0, meta["config"].get("palm", "full"))
         s.pop("elapsed_s")
         summary["passive"] = s
         passive_design_space(rows, meta["config"], out / "passive_design_space.png")
@@ -77,7 +78,8 @@ def run(args) -> int:
         b = s["best"]
         lines += ["## Passive caging design space", "", f"{s['designs']} designs from `{args.passive}`; best c_T = "
                   f"{b['c_T']:.5g} at " + ", ".join(f"{k} = {b[k]:.4g}" for k in ("r_p", "r_d", "k_p", "k_d", "l_p",
-                                                                              "l_d", "p_w")) + ".", "",
+                                                                              "l_d", "p_w"))
+                  + f" ({passive_definition(meta['config'])}).", "",
                   "![passive design space](passive_design_space.png)", ""]
     if args.spatial:
         summary["spatial"], more = _spatial(args.spatial, out)

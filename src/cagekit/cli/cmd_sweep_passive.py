@@ -11,7 +11,10 @@ def register(sub, common) -> None:
                                    "starting positions simply closing the hand cages each of 10 circles, and "
                                    "how tightly.")
     p.add_argument("--config", default=None, help="YAML overriding the design table (r_p, r_d, k_p, k_d, l_p, "
-                                                  "p_w: lists) or the object radii (radii: list)")
+                                                  "p_w: lists), the object radii (radii: list) or the reading "
+                                                  "of p_w (palm: half, the default: the palm centre to each "
+                                                  "finger base, bases at +-p_w; full: the whole palm, bases at "
+                                                  "+-p_w / 2, the definition before 2026-12)")
     common(p)
     p.set_defaults(func=run, batch_size=250)
 
@@ -32,7 +35,7 @@ def run(args) -> int:
               workers=args.workers, scheduler=args.scheduler, resume=args.resume, batch_size=args.batch_size,
               progress=not args.no_progress, limit=args.limit)
     _, rows = read_store(args.out)
-    summary = passive_summary(rows, time.perf_counter() - t0)
+    summary = passive_summary(rows, time.perf_counter() - t0, cfg["palm"])
     if args.json:
         print(json.dumps(summary))
     else:

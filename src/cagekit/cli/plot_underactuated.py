@@ -41,11 +41,15 @@ def run(args) -> int:
             if st.meta().get("kind") != "passive":
                 raise UserError("is not a passive sweep", source=args.results)
             rows = [r for r in st.designs() if r["score"] is not None]
+            config = st.meta().get("config") or {}
         finally:
             st.close()
         if not rows:
             raise UserError("holds no scored designs", source=args.results)
-        design = max(rows, key=lambda r: r["score"])["params"]
+        from cagekit.underactuated.passive import palm_width
+
+        design = dict(max(rows, key=lambda r: r["score"])["params"])
+        design["p_w"] = palm_width(design["p_w"], config)  # the figures take the whole palm width
     else:
         design = load_hand(args.hand or ("builtin:t42b" if args.what == "study" else "builtin:t42"))
     if args.what == "swing":

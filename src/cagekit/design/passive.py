@@ -25,7 +25,13 @@ def load_passive_config(path: str | None) -> dict:
     from cagekit.errors import UserError
     from cagekit.underactuated.passive import DEFAULT_RADII, PASSIVE_TABLE, passive_config
 
-    data = read_settings(path, set(_TABLE_KEYS) | {"radii"})
+    from cagekit.underactuated.passive import PALM_READINGS
+
+    data = read_settings(path, set(_TABLE_KEYS) | {"radii", "palm"})
+    palm = data.pop("palm", "half") if data else "half"
+    if palm not in PALM_READINGS:
+        raise UserError(f"must be one of {', '.join(PALM_READINGS)} (half: p_w is the palm centre to each finger "
+                        f"base; full: p_w is the whole palm), got {palm!r}", source=str(path), field="palm")
     if data:
         for k, v in data.items():
             if not isinstance(v, list) or not v or not all(
@@ -38,7 +44,7 @@ def load_passive_config(path: str | None) -> dict:
             raise UserError(f"proximal link lengths must be < 1 (l_d = 1 - l_p > 0), got {data['l_p']!r}",
                             source=str(path), field="l_p")
     table = {k: [float(x) for x in data.get(k, PASSIVE_TABLE[k])] for k in _TABLE_KEYS}
-    cfg = passive_config(radii=data.get("radii", DEFAULT_RADII))
+    cfg = passive_config(radii=data.get("radii", DEFAULT_RADII), palm=palm)
     cfg["table"] = table
     return cfg
 
@@ -70,18 +76,23 @@ def score_passive_batch(batch, config: dict) -> list[DesignResult]:
             for (did, params), s in zip(batch, scores)]
 
 
-def passive_summary(rows: list[dict], elapsed: float) -> dict:
+def passive_summary(rows: list[dict], elapsed: float, palm: str | None = None) -> dict:
     """JSON summary of a passive sweep: ``{"designs", "elapsed_s", "best"}``.
 
     ``rows`` are the stored designs (:meth:`SweepStore.designs`), ``elapsed`` the wall time (s).
     ``best`` is the highest-scoring design's parameters (r_p, r_d, k_p, k_d, l_p, l_d, p_w), its
-    ``c_T`` and ``id`` (None when there are no rows; unscored designs rank last).
+    ``c_T`` and ``id`` (None when there are no rows; unscored designs rank last), and with ``palm`` (the
+    store's reading of p_w) the whole palm width ``palm_width``.
     """
     best = max(rows, key=lambda r: (r["score"] if r["score"] is not None else -1.0), default=None)
     out = {"designs": len(rows), "elapsed_s": round(elapsed, 3), "best": None}
     if best is not None:
         p = best["params"]
         out["best"] = {k: p[k] for k in ("r_p", "r_d", "k_p", "k_d", "l_p", "l_d", "p_w")}
+        if palm is not None:  # the whole palm, finger base to finger base
+            from cagekit.underactuated.passive import palm_width
+
+            out["best"]["palm_width"] = palm_width(p["p_w"], {"palm": palm})
         out["best"]["c_T"] = best["score"]
         out["best"]["id"] = best["id"]
     return out

@@ -170,12 +170,19 @@ def check_normalisation(normalisation: str) -> str:
     return normalisation
 
 
-def _finger_vectors(field, idx: np.ndarray, d: int) -> list[np.ndarray]:
-    """Per finger (S_k, Q, d) gradient vectors at the poses ``idx``; NaN -> 0 (flat, radius 0)."""
+def _finger_vectors(field, idx: np.ndarray, d: int, rotation: str = "rho") -> list[np.ndarray]:
+    """Per finger (S_k, Q, d) gradient vectors at the poses ``idx``; NaN -> 0 (flat, radius 0).
+
+    ``rotation="raw"`` makes the third component the raw torque -dU/dbeta (the field stores it over rho).
+    """
     out = []
     for g in field.finger_gradients:
         v = g.reshape(g.shape[0], -1, 3)[:, idx, :d]
-        out.append(np.ascontiguousarray(np.nan_to_num(v, nan=0.0, posinf=0.0, neginf=0.0)))
+        v = np.nan_to_num(v, nan=0.0, posinf=0.0, neginf=0.0)
+        if rotation == "raw" and d == 3:
+            v = v.copy()
+            v[..., 2] *= field.shape.radius
+        out.append(np.ascontiguousarray(v))
     return out
 
 
@@ -346,7 +353,7 @@ def mirror_partner(field) -> np.ndarray | None:
 
 
 def field_scores(field, *, containment: bool = False, u_max: float | None = None,
-                 symmetry: bool = True, normalisation: str = "workspace") -> ObjectScore:
+                 symmetry: bool = True, normalisation: str = "workspace", rotation: str = "rho") -> ObjectScore:
     """Manipulability and caging-manipulability radii over the valid poses of one field.
 
     Parameters
@@ -358,6 +365,10 @@ def field_scores(field, *, containment: bool = False, u_max: float | None = None
         dissertation's gap rule alone).
     normalisation : {"workspace", "per_valid_pose"}
         Divide the sums by the workspace size (default) or by the design's own count of valid poses.
+    rotation : {"rho", "raw"}
+        The rotational component of the force vectors: the torque over the object's characteristic
+        length rho (default, the field's scaling) or the raw torque -dU/dbeta (the dissertation does not
+        say which it used; ``docs/reproduction.md`` shows the effect).
     u_max : float, optional
         Normalisation of H_O (default ``field.hand.u_max``).
     symmetry : bool
@@ -366,13 +377,15 @@ def field_scores(field, *, containment: bool = False, u_max: float | None = None
     """
     _check_two_fingers(field.hand)
     check_normalisation(normalisation)
+    if rotation not in ("rho", "raw"):
+        raise UserError(f"unknown rotation scale {rotation!r}; allowed: rho, raw", source="rotation")
     grid = field.grid
     d = gradient_dims(field.shape, grid)
     idx = valid_pose_indices(field)
     Q = len(idx)
     partner = mirror_partner(field) if symmetry else None
     todo = idx if partner is None else idx[idx <= partner[idx]]
-    vecs = _finger_vectors(field, todo, d)
+    vecs = _finger_vectors(field, todo, d, rotation)
     pts = _finger_points(field, todo)
     poses = grid.flat[todo]
     U = float(field.hand.u_max if u_max is None else u_max)

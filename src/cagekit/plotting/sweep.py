@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["planar_design_space", "draw_hand"]
+__all__ = ["planar_design_space", "passive_design_space", "planar_definition", "passive_definition", "draw_hand"]
 
 
 def draw_hand(ax, hand, alpha=None, **kw):
@@ -58,14 +58,35 @@ def _tick_labels(values, max_labels: int = 6) -> list[str]:
     return [f"{v:.3g}" if i % k == 0 else "" for i, v in enumerate(values)]
 
 
+def planar_definition(config: dict) -> str:
+    """One line stating how a planar sweep's H is normalised and which cage rule it uses (stores written
+    before 2026-12 have neither key: per valid pose, with containment)."""
+    norm = config.get("normalisation", "per_valid_pose")
+    q = ("Q = the workspace (palm-free grid poses, the same for every design)" if norm == "workspace"
+         else "Q = each design's own valid poses")
+    rule = "gap and containment" if config.get("containment", True) else "the gap rule (smallest width)"
+    return f"H = sum of r_cage / (U_max Q), {q}; cage strength: {rule}"
+
+
+def passive_definition(config: dict) -> str:
+    """One line stating the reading of the passive study's palm width (before 2026-12: the whole palm)."""
+    if config.get("palm", "full") == "half":
+        return "p_w = palm centre to each finger base (bases at x = +-p_w)"
+    return "p_w = the whole palm (bases at x = +-p_w / 2)"
+
+
 def planar_design_space(rows: list[dict], config: dict, path=None, *, title: str | None = None,
                         subtitle: str | None = None, dpi: int = 110):
     """One block per topology: H over (p, d) (phi sub-cells for prismatic joints), the no-caging
     analogue beside it on the same scale, and the best design drawn open.  Returns the figure.
 
     Blocks are laid out up to two across (one topology: one block, the figure as wide as it);
-    ``title`` replaces the default title, ``subtitle`` adds a line under it (e.g. how H is normalised)."""
+    ``title`` replaces the default title, ``subtitle`` adds a line under it (default: how H is normalised
+    and the cage rule, from ``config``; :func:`planar_definition`)."""
     import matplotlib
+
+    if subtitle is None:
+        subtitle = planar_definition(config)
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -134,8 +155,11 @@ def passive_design_space(rows: list[dict], config: dict, path=None, *, title: st
     r_d / r_p, each panel proximal link length (x) against stiffness ratio k_d / k_p (y), colour c_T.
 
     Panels are at least 1.9 x 1.6 inches and text 8.5 pt or more; ``title`` replaces the default title,
-    ``subtitle`` adds a line under it."""
+    ``subtitle`` adds a line under it (default: the reading of the palm width p_w, from ``config``)."""
     import matplotlib
+
+    if subtitle is None:
+        subtitle = passive_definition(config)
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt

@@ -1,7 +1,15 @@
 """Passive caging: how often does simply closing a tendon hand cage a circle?  (Docs: The model, Under-actuated fingers and passive caging.)
 
 The hand has two identical coupled fingers (:func:`~cagekit.underactuated.tendon.tendon_hand`),
-bases at x = +-p_w / 2, closing along their free-swing path.  A circle of radius r is held fixed at a
+bases at x = +-p_w (the study's default, ``palm="half"``: p_w is the distance from the palm centre to
+each finger base, as chapter 7 reads "the palm width p, one half of the palm is considered to be part
+of each finger") or at x = +-p_w / 2 (``palm="full"``, p_w the whole palm, cagekit before 2026-12),
+closing along their free-swing path.  The kernels below take the whole palm width; the study's p_w is
+converted by :data:`PALM_READINGS`.  Why "half": on the same fixed grid of starting positions, it is
+the reading under which the best c_T peaks at an interior palm size (p_w = 0.41 of 0.05..0.70), as the
+dissertation reports ("a palm size that is 'just right'", because "when the palm grows too large, fixed
+length fingers can no longer reach objects on the far ends of the grid"), while under "full" it rises
+monotonically to the widest palm (``benchmarks/passive_palm_readings.py``, ``docs/reproduction.md``).  A circle of radius r is held fixed at a
 starting position; each finger closes until it first touches it (the search of
 :mod:`cagekit.underactuated.closing`, specialised to circles) or reaches its proximal stop.  Then:
 
@@ -70,7 +78,8 @@ from cagekit.underactuated.bracket import (falsi_point, illinois_update, pop_int
 
 __all__ = ["PassiveGrid", "PassiveDesign", "PASSIVE_TABLE", "DEFAULT_RADII", "passive_design_space",
            "passive_designs", "passive_config", "passive_cage_score", "passive_cage_scores", "score_passive",
-           "score_passive_many", "passive_contact_times", "passive_cage_quality", "passive_cage_map"]
+           "score_passive_many", "passive_contact_times", "passive_cage_quality", "passive_cage_map", "PALM_READINGS",
+           "palm_width"]
 
 #: The design sweep of the documentation (The model, Under-actuated fingers and passive caging) (normalised to unit finger length; l_d = 1 - l_p).
 PASSIVE_TABLE = {
@@ -81,6 +90,9 @@ PASSIVE_TABLE = {
     "l_p": tuple(float(v) for v in np.linspace(0.10, 0.90, 20)),
     "p_w": tuple(float(v) for v in np.linspace(0.05, 0.70, 10)),
 }
+#: Readings of the study's palm parameter p_w: the factor that turns it into the whole palm width the
+#: kernels take (finger bases at +-p_w * factor / 2).  "half" is the default (module docstring).
+PALM_READINGS = {"half": 2.0, "full": 1.0}
 #: Object radii r_o of the study: 10 circles from 0.15 to 0.30.
 DEFAULT_RADII = tuple(float(v) for v in np.linspace(0.15, 0.30, 10))
 
@@ -164,12 +176,22 @@ def passive_designs(table: dict | None = None) -> list[tuple[str, dict]]:
     return [(d.id, d.params()) for d in passive_design_space(table)]
 
 
-def passive_config(radii=DEFAULT_RADII, grid: PassiveGrid | None = None, require_contact: bool = True) -> dict:
+def passive_config(radii=DEFAULT_RADII, grid: PassiveGrid | None = None, require_contact: bool = True,
+                   palm: str = "half") -> dict:
     """Everything besides the design that the score depends on (plain data, for the sweep store)."""
+    if palm not in PALM_READINGS:
+        raise ValueError(f"palm must be one of {', '.join(PALM_READINGS)}, got {palm!r}")
     g = PassiveGrid() if grid is None else grid
     return {"radii": [float(r) for r in radii], "grid": g.to_dict(), "require_contact": bool(require_contact),
-            "table_steps": _N_TABLE,
+            "table_steps": _N_TABLE, "palm": palm,
             "rule": "both fingers touch, c_q = L_open / (2 r) <= 1, centre inside the cage region"}
+
+
+def palm_width(p_w: float, config: dict | None = None) -> float:
+    """The whole palm width of a study design with palm parameter ``p_w`` under ``config["palm"]``
+    (stores written before 2026-12 have no key: the "full" reading)."""
+    palm = "half" if config is None else config.get("palm", "full")
+    return float(p_w) * PALM_READINGS[palm]
 
 
 # --- compiled kernels ------------------------------------------------------------------------------
@@ -760,7 +782,7 @@ def score_passive_many(designs, config: dict | None = None, *, parallel: bool = 
             p = d[1]
         else:
             p = d
-        rows.append([p["r_p"], p["r_d"], p["k_p"], p["k_d"], p["l_p"], p["l_d"], p["p_w"]])
+        rows.append([p["r_p"], p["r_d"], p["k_p"], p["k_d"], p["l_p"], p["l_d"], palm_width(p["p_w"], cfg)])
     c_T, parts, counts = passive_cage_scores(rows, cfg["radii"], g, require_contact=cfg["require_contact"],
                                              parallel=parallel)
     return [{"c_T": float(c_T[k]), "radii": [float(r) for r in cfg["radii"]],
