@@ -18,7 +18,7 @@ Generated from the command's own parsers when the documentation is built (the te
 `cagekit COMMAND --help`). User errors print one line on stderr and exit with code 2; `--json`
 prints machine-readable results on stdout, and progress bars go to stderr.
 
-The first command that computes anything compiles cagekit's Numba kernels (about a minute, once;
+The first command that computes anything compiles cagekit's Numba kernels (a minute or two, once;
 see [Getting started](index.md#first-run)).
 """
 

@@ -1,7 +1,7 @@
 """One line on stderr when Numba compiles cagekit's kernels, so a first run's silent minute is explained.
 
-cagekit's kernels are ``numba.njit(cache=True)`` functions: the first call compiles them (about a
-minute for the energy engine and the metric kernels together) and writes the machine code to Numba's
+cagekit's kernels are ``numba.njit(cache=True)`` functions: the first call compiles them (a minute or
+two for the energy engine and the metric kernels together, more on a busy machine) and writes the machine code to Numba's
 on-disk cache (``__pycache__`` next to the sources, or ``NUMBA_CACHE_DIR``); later runs load it in a
 second or two.  A listener on Numba's ``numba:compile`` event, which Numba fires only when a kernel is
 really compiled (not when it is loaded from the cache), prints :data:`MESSAGE` once per process, the
@@ -18,7 +18,7 @@ import sys
 __all__ = ["MESSAGE", "ENV_VAR", "install"]
 
 #: The notice, printed on stderr.
-MESSAGE = ("cagekit: compiling the numerical kernels (first run, about a minute; cached for later runs)")
+MESSAGE = ("cagekit: compiling the numerical kernels (first run only: a minute or two; cached for later runs)")
 #: Environment variable that silences the notice.
 ENV_VAR = "CAGEKIT_NO_COMPILE_NOTICE"
 
