@@ -385,3 +385,12 @@ def test_plot_metric_field_file_errors(tmp_path, capsys, tiny_field):
                                        "--object); a field file has its own grid and set points")
     rc, _, err = run_cli(capsys, "plot", "metric", T42F, "--out", str(tmp_path / "a.png"))
     assert rc == 2 and err.startswith("cagekit: error: --object: is required with a HAND")
+
+
+def test_metric_figure_of_a_hand_in_metres_says_metres(t42f_mm_field):
+    from cagekit.metrics.scores import field_scores
+    from cagekit.plotting.metric import metric_figure
+
+    fig, _ = metric_figure(t42f_mm_field, field_scores(t42f_mm_field))
+    labels = {ax.get_xlabel() for ax in fig.axes[:2]}
+    assert labels == {"x, along the palm (m)"}

@@ -49,8 +49,9 @@ def best_pose_index(score) -> tuple[int, int, int] | None:
 
 
 def draw_radius_map(ax, score, *, which: str = "cage", vmax: float | None = None, cmap: str = "magma",
-                    colorbar: bool = True, label: str | None = None):
-    """Radius over the workspace on the valid positions (others grey); returns the mesh."""
+                    colorbar: bool = True, label: str | None = None, unit: str = "normalised length"):
+    """Radius over the workspace on the valid positions (others grey); returns the mesh.  ``unit``: the
+    length unit of the axis labels (:func:`cagekit.plotting.field.length_unit` of the hand)."""
     g = score.grid
     Z = np.ma.masked_invalid(map_values(score, which))
     top = vmax if vmax is not None else (float(Z.max()) if Z.count() else 1.0)
@@ -67,8 +68,8 @@ def draw_radius_map(ax, score, *, which: str = "cage", vmax: float | None = None
                                else "manipulability radius r"), fontsize=8)
         cb.ax.tick_params(labelsize=7)
     ax.set_aspect("equal")
-    ax.set_xlabel("x, along the palm (normalised length)", fontsize=8)
-    ax.set_ylabel("y, out of the palm (normalised length)", fontsize=8)
+    ax.set_xlabel(f"x, along the palm ({unit})", fontsize=8)
+    ax.set_ylabel(f"y, out of the palm ({unit})", fontsize=8)
     ax.tick_params(labelsize=7)
     return mesh
 
@@ -192,7 +193,7 @@ def metric_figure(field, score, pose_index=None, *, containment: bool = True, dp
 
     from cagekit.metrics.ball import inscribed_ball_radius
     from cagekit.metrics.scores import pose_vector_sets
-    from cagekit.plotting.field import DISPLACED_STYLE, draw_hand, draw_object, draw_palm
+    from cagekit.plotting.field import DISPLACED_STYLE, draw_hand, draw_object, draw_palm, length_unit
 
     g = field.grid
     if pose_index is None:
@@ -203,8 +204,8 @@ def metric_figure(field, score, pose_index=None, *, containment: bool = True, dp
     ax_r = fig.add_subplot(gs[0, 0:3])
     ax_c = fig.add_subplot(gs[0, 3:6])
     # Separate colour scales: r_cage is several times smaller than r (the titles give the means).
-    draw_radius_map(ax_r, score, which="plain")
-    draw_radius_map(ax_c, score, which="cage")
+    draw_radius_map(ax_r, score, which="plain", unit=length_unit(field.hand))
+    draw_radius_map(ax_c, score, which="cage", unit=length_unit(field.hand))
     orient = " (mean over orientations)" if len(g.beta) > 1 else ""
     ax_r.set_title(f"manipulability radius r{orient}\nmean {score.mean_radius:.3g} over Q = {score.Q} valid poses",
                    fontsize=9)
