@@ -84,3 +84,9 @@ def test_urdf_mimic_shared(tmp_path, capsys):
     assert [j.torque for f in h.fingers for j in f.joints] == [2.0, 2.0]
     np.testing.assert_allclose(h.fingers[0].tip, (0, 0, 0.06), atol=1e-12)
     np.testing.assert_allclose([f.joints[0].radius for f in h.fingers], 0.01)
+
+
+def test_rank_takes_model_references():
+    from cagekit.cli.cmd_rank import _hand_refs
+
+    assert _hand_refs(["allegro", "mjcf:a.xml", "urdf:b.urdf"]) == ["spatial:allegro", "mjcf:a.xml", "urdf:b.urdf"]
