@@ -1,4 +1,4 @@
-"""MJCF export of spatial hands and solids (SPEC sections 8, 9): :func:`spatial_hand_mjcf`.
+"""MJCF export of spatial hands and solids (docs: The model, Spatial hands; Physics validation): :func:`spatial_hand_mjcf`.
 
 The MuJoCo world is cagekit's hand frame (palm in the plane z = 0, z toward the object); gravity is off.
 

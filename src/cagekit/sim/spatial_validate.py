@@ -1,5 +1,5 @@
 """Settling experiments of spatial hands in MuJoCo against the 6-D energy model (``cagekit validate`` with a
-spatial hand; SPEC section 9).
+spatial hand; the documentation (The model, Physics validation)).
 
 Per trial (seeded; the same trials at every friction):
 

@@ -3,7 +3,7 @@
 # over its two actuators, cylinders of radius 18, 22 and 27 mm).  Geometry as builtin:t42f_mm (links 62.5
 # and 37.5 mm, proximal pivots 60 mm apart, proximal joint from 60 to 180 degrees, distal 0 to 90 degrees
 # relative; sources in that file and docs/t42.md).  Each finger is driven by one tendon across both joints
-# against a torsion spring at each (SPEC section 5): pulley radii 10 and 7.5 mm and equal springs, the
+# against a torsion spring at each (docs: The model, Under-actuated fingers and passive caging): pulley radii 10 and 7.5 mm and equal springs, the
 # passive study's r_p = 0.10, r_d = 0.075 (of a 100 mm finger) and k_p = k_d, so in free swing the distal
 # joint closes at 0.75 times the proximal one.  The spring stiffness (0.05 N m / rad) is a nominal value
 # (the T42's springs are not in its CAD); the motor's tension defaults to twice the largest free-swing
