@@ -24,10 +24,10 @@ mujoco = pytest.importorskip("mujoco")
 def _import(path, fmt, **kw):
     from cagekit.spatial.handfile import spatial_hand_from_dict
     from cagekit.spatial.importers import import_model
-    from cagekit.spatial.importers.tree import ImportWarning
+    from cagekit.spatial.importers.tree import ModelImportWarning
 
     with warnings.catch_warnings():
-        warnings.simplefilter("ignore", ImportWarning)
+        warnings.simplefilter("ignore", ModelImportWarning)
         return spatial_hand_from_dict(import_model(str(path), fmt, **kw), source=str(path))
 
 

@@ -45,10 +45,10 @@ def load_model_ref(ref: str):
     import warnings
 
     from cagekit.spatial.handfile import spatial_hand_from_dict
-    from cagekit.spatial.importers.tree import ImportWarning
+    from cagekit.spatial.importers.tree import ModelImportWarning
 
     fmt, path = ref.split(":", 1)
     with warnings.catch_warnings():
-        warnings.simplefilter("ignore", ImportWarning)  # defaults are stated by 'cagekit import'
+        warnings.simplefilter("ignore", ModelImportWarning)  # defaults are stated by 'cagekit import'
         d = import_model(path, fmt, normalise=True)
     return spatial_hand_from_dict(d, source=ref)

@@ -45,7 +45,8 @@ import numpy as np
 
 from cagekit.errors import CagekitWarning, UserError
 
-__all__ = ["Geom", "Link", "Joint", "Tree", "hand_dict", "DEFAULT_TORQUE", "DEFAULT_RADIUS", "ImportWarning"]
+__all__ = ["Geom", "Link", "Joint", "Tree", "hand_dict", "DEFAULT_TORQUE", "DEFAULT_RADIUS",
+           "ModelImportWarning"]
 
 #: Joint torque (N m; N for a prismatic joint) where the file gives no actuator limit (rule 4).
 DEFAULT_TORQUE = 1.0
@@ -53,7 +54,7 @@ DEFAULT_TORQUE = 1.0
 DEFAULT_RADIUS = 0.01
 
 
-class ImportWarning(CagekitWarning):
+class ModelImportWarning(CagekitWarning):
     """A rule of the import fell back to a default (the message says which)."""
 
 
@@ -102,7 +103,7 @@ class Tree:
 
 
 def _warn(msg: str, source: str) -> None:
-    warnings.warn(f"{source}: {msg}", ImportWarning, stacklevel=3)
+    warnings.warn(f"{source}: {msg}", ModelImportWarning, stacklevel=3)
 
 
 def _fold(tree: Tree, palm: str):
