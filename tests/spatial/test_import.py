@@ -31,11 +31,6 @@ def _import(path, fmt, **kw):
         return spatial_hand_from_dict(import_model(str(path), fmt, **kw), source=str(path))
 
 
-def _mj_frame(m, d, kind, name):
-    i = mujoco.mj_name2id(m, kind, name)
-    return i
-
-
 @needs_models
 def test_allegro_mjcf_matches_mj_kinematics():
     """Every joint anchor and fingertip of the imported Allegro equals MuJoCo's mj_kinematics (xanchor; the

@@ -154,8 +154,6 @@ class SpatialTrial:
 
 
 def _sample(hand, solid, rng, candidates: int, max_tries: int = 50):
-    from cagekit.spatial.objects import cube_orientations  # noqa: F401 (documented sampling)
-
     lo = np.concatenate([f.lo for f in hand.fingers])
     hi = np.concatenate([f.hi for f in hand.fingers])
     offs = np.cumsum([0] + [f.n_joints for f in hand.fingers])
