@@ -38,7 +38,8 @@ def run_spatial_metric(args) -> int:
         res = hand_m_avg(hand, specs, preset=preset, progress=lambda _h, _o: prog.advance(task))
     out = {"H": None, "M_avg": res.m_avg, "U_max": hand.u_max,
            "objects": [{"object": s, "H_O": None, "Q": o.Q, "mean_radius": o.m_avg, "mean_cage_radius": None}
-                       for s, o in zip(args.object, res.objects)]}
+                       for s, o in zip(args.object, res.objects)],
+           "grid": {"preset": preset}}  # M_avg depends on the resolution (the preset's workspace and inputs)
     if args.json:
         print(json.dumps(out))
         return 0

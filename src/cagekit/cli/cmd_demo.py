@@ -178,7 +178,9 @@ def run(args) -> int:
         bar.advance(task)
         save_metric_figure(field, score, out / "metric.png")
         bar.advance(task)
-    metric = dict(score.to_dict(), U_max=float(hand.u_max), figure="metric.png")
+    # The scores depend on the pose grid (this one is finer than metric's default 24 x 12): report it.
+    metric = dict(score.to_dict(), U_max=float(hand.u_max), figure="metric.png",
+                  grid={"nx": len(grid.x), "ny": len(grid.y), "nbeta": len(grid.beta), "per_joint": PER_JOINT})
 
     elapsed = time.perf_counter() - t0
     summary = {
@@ -212,7 +214,7 @@ def run(args) -> int:
     print(f"cagekit demo: {HAND} with {shape.spec}, {field.n_inputs} inputs x {grid.size} poses "
           f"({summary['valid_poses']} valid) in {elapsed:.1f} s")
     print(f"  metric: H_O = {metric['H_O']:.4g}, mean caging radius {metric['mean_cage_radius']:.4g} over "
-          f"{metric['Q']} valid poses")
+          f"{metric['Q']} poses of the {len(grid.x)} x {len(grid.y)} grid (scores depend on the grid)")
     for e in entries:
         where = ("settles at (" + ", ".join(f"{v:.2f}" for v in e["min_energy_pose"][:2]) + ")"
                  if e["min_energy_pose"] else "no valid pose")

@@ -6,11 +6,14 @@ Contract (relied on by scripts and tests)::
 
 prints one JSON object::
 
-    {"H": <float>, "M_avg": <float>, "U_max": <float>,
+    {"H": <float>, "M_avg": <float>, "U_max": <float>, ...,
      "objects": [{"object": SPEC, "H_O": <float>, "Q": <int>, "mean_radius": <float>,
-                  "mean_cage_radius": <float>}, ...]}
+                  "mean_cage_radius": <float>, ..., "grid": {"nx", "ny", "nbeta"}}, ...],
+     "grid": {"nx", "ny", "nbeta", "per_joint"}}
 
-with the objects in the order given and each SPEC echoed as typed.  The conventions (gradient
+with the objects in the order given and each SPEC echoed as typed.  The scores depend on the pose
+grid (sums and means over its poses), so every score comes with its grid; an object without a valid
+pose (it never fits) gets a warning on stderr.  The conventions (gradient
 space, normalisation, containment) are those of :mod:`cagekit.metrics.scores`.
 """
 
@@ -35,7 +38,10 @@ def register(subparsers) -> None:
                     "by the cage strength of its displaced hand configuration, s = clip(1 - L_open / diameter, 0, 1), "
                     "and by default counts it only while the object lies inside the grasp polygon. "
                     "H_O = sum of caging radii / (U_max * Q) over the Q valid poses; H is the mean of H_O over the "
-                    "objects; M_avg the mean manipulability radius. Spatial hands (spatial:NAME, e.g. "
+                    "objects; M_avg the mean manipulability radius. The scores depend on the pose grid and the "
+                    "input resolution (sums and means over the grid's poses: a finer grid gives other values), so "
+                    "compare hands on the same --nx, --ny, --nbeta and --per-joint; every score is reported with "
+                    "its grid. Spatial hands (spatial:NAME, e.g. "
                     "spatial:model_b, or a 'kind: spatial' hand file) get the 6-D M_avg of 'cagekit rank spatial' "
                     "instead (objects cube:side=S, box:x=X,y=Y,z=Z, sphere:radius=R; H and the caging scores "
                     "null), at the resolution --preset sets; the planar grid options do not apply to them.",
@@ -70,9 +76,30 @@ def register(subparsers) -> None:
     p.add_argument("--json", action="store_true",
                    help="print one JSON object instead of a table: {H, M_avg, U_max, objects: [{object (the SPEC as "
                         "typed), H_O, Q (the normalising pose count), Q_valid, Q_workspace, H_O_per_valid, "
-                        "H_O_workspace, mean_radius, mean_cage_radius, normalisation}, ...], normalisation, "
-                        "containment} (spatial hands: H, H_O and mean_cage_radius null)")
+                        "H_O_workspace, mean_radius, mean_cage_radius, normalisation, grid: {nx, ny, nbeta} (the "
+                        "object's pose grid: nbeta 1 for circles)}, ...], normalisation, containment, grid: {nx, "
+                        "ny, nbeta, per_joint}} (spatial hands: H, H_O and mean_cage_radius null, grid: {preset})")
     p.set_defaults(func=run)
+
+
+def pose_grid_dict(grid) -> dict:
+    """``{"nx", "ny", "nbeta"}`` of a pose grid (reported with every score: the scores depend on it)."""
+    nx, ny, nb = grid.shape
+    return {"nx": int(nx), "ny": int(ny), "nbeta": int(nb)}
+
+
+def warn_never_valid(out: dict) -> None:
+    """One ``cagekit: warning:`` line on stderr per object of ``out`` (the --json dict) without a valid pose:
+    its scores are 0 because it never fits, not because the hand is poor."""
+    import sys
+
+    for o in out["objects"]:
+        if o.get("Q_valid", o.get("Q")) == 0:
+            g = o.get("grid") or {}
+            where = f" on the {g['nx']} x {g['ny']} grid" if g else ""
+            print(f"cagekit: warning: {o['object']} has no valid pose{where} (at every pose it overlaps the palm "
+                  "or an open finger, or a finger cannot reach it): its H_O, Q and radii are 0; try a smaller "
+                  "object", file=sys.stderr)
 
 
 def run(args) -> int:
@@ -109,17 +136,24 @@ def run(args) -> int:
         raise memory_error(exc) from None
     elapsed = time.perf_counter() - t0
     out = res.to_dict(specs=args.object)
+    out["grid"] = {"nx": nx, "ny": ny, "nbeta": nb, "per_joint": per}  # the scores depend on it
+    for o, sc in zip(out["objects"], res.objects):
+        o["grid"] = pose_grid_dict(sc.grid)
+    warn_never_valid(out)
     if args.json:
         print(json.dumps(out))
         return 0
     print(f"{hand.name}: H = {res.H:.6g}, M_avg = {res.M_avg:.6g}, U_max = {res.U_max:.6g} "
-          f"({per} set points per joint, {elapsed:.2f} s)")
+          f"({nx} x {ny} positions, {nb} orientations of rotating objects, {per} set points per joint; "
+          f"{elapsed:.2f} s)")
+    print("  (the scores depend on the pose grid and the set points: compare hands on the same grid)")
     w = max(len(s) for s in args.object)
     norm = "each object's valid poses" if args.per_valid_pose else "the workspace (palm-free grid poses)"
     rule = "gap and containment" if args.containment else "gap (smallest width)"
     print(f"  scores divide by {norm}; cage rule: {rule}")
-    print(f"  {'object':<{w}}  {'Q':>5}  {'valid':>5}  {'H_O':>10}  {'mean r':>10}  {'mean r_cage':>11}")
+    print(f"  {'object':<{w}}  {'grid':>9}  {'Q':>5}  {'valid':>5}  {'H_O':>10}  {'mean r':>10}  {'mean r_cage':>11}")
     for o in out["objects"]:
-        print(f"  {o['object']:<{w}}  {o['Q']:>5}  {o['Q_valid']:>5}  {o['H_O']:>10.4g}  {o['mean_radius']:>10.4g}  "
-              f"{o['mean_cage_radius']:>11.4g}")
+        g = "{nx}x{ny}x{nbeta}".format(**o["grid"])
+        print(f"  {o['object']:<{w}}  {g:>9}  {o['Q']:>5}  {o['Q_valid']:>5}  {o['H_O']:>10.4g}  "
+              f"{o['mean_radius']:>10.4g}  {o['mean_cage_radius']:>11.4g}")
     return 0

@@ -28,6 +28,9 @@ slider length and is required), ``range`` (default [0, pi/2] for R; [d/2, d] for
 proximal P), ``torque`` (> 0, default 1), ``transmission`` (> 0; default 1 for R, 1 / pinion_radius for
 P), ``pinion_radius`` (P only, default 0.15), ``collide`` (default true; false for a link that is part of
 the palm and never touches objects).  Built-in hands are named ``spatial:NAME``.
+A finger may instead be written as a general chain (joints with a ``frame`` and an ``axis``, and a finger
+``tip``; :mod:`cagekit.spatial.chainfile`), and ``mjcf:FILE.xml`` / ``urdf:FILE.urdf`` load model files
+(:mod:`cagekit.spatial.importers`).
 
 A finger needs at least one link of non-zero length (some joint with ``a`` or ``d`` not 0); a
 revolute range spans at most 2 pi.  A file without ``kind: spatial`` that has the planar keys
