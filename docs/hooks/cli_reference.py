@@ -65,3 +65,22 @@ def on_files(files, config):
 
     files.append(File.generated(config, PAGE, content=render()))
     return files
+
+
+def on_page_markdown(markdown, page, config, files):
+    """The hand-file reference must list every built-in hand (a new one without a row fails the build)."""
+    if page.file.src_uri != "handfiles.md":
+        return markdown
+    import logging
+
+    from cagekit.kinematics.handfile import builtin_hands
+    from cagekit.spatial.handfile import builtin_spatial_hands
+
+    log = logging.getLogger("mkdocs.hooks.cli_reference")
+    for name in builtin_hands():
+        if f"| `{name}` |" not in markdown:
+            log.warning("handfiles.md: the built-in hand builtin:%s has no row in the table of built-in hands", name)
+    for name in builtin_spatial_hands():
+        if f"`{name}`" not in markdown:
+            log.warning("handfiles.md: the built-in spatial hand spatial:%s is not listed", name)
+    return markdown
