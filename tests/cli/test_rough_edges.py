@@ -286,3 +286,59 @@ def test_object_help_documents_polygons_and_unions(capsys, monkeypatch):
     flat = " ".join(out.split())
     assert rc == 0 and "union:PART|PART|..." in flat and "non-convex polygon is split into convex parts" in flat
     assert "disc:x=X,y=Y,radius=R" in flat
+
+
+# --- metric: the grid with every score, and a warning for an object that never fits ---------------------
+METRIC_SMALL = ["--nx", "6", "--ny", "4", "--nbeta", "3", "--per-joint", "2"]
+
+
+def test_metric_reports_the_grid_with_every_score(capsys, monkeypatch):
+    import json
+
+    monkeypatch.setenv("COLUMNS", "1000")
+    d = json.loads(run_cli(capsys, "metric", T42F, "--object", CIRCLE, "--object", "square:side=0.3",
+                           *METRIC_SMALL, "--json")[1])
+    assert d["grid"] == {"nx": 6, "ny": 4, "nbeta": 3, "per_joint": 2}
+    assert [o["grid"] for o in d["objects"]] == [{"nx": 6, "ny": 4, "nbeta": 1}, {"nx": 6, "ny": 4, "nbeta": 3}]
+    rc, out, err = run_cli(capsys, "metric", T42F, "--object", CIRCLE, *METRIC_SMALL)
+    assert rc == 0 and "(6 x 4 positions, 3 orientations of rotating objects, 2 set points per joint" in out
+    assert "6x4x1" in out and "depend on the pose grid" in out and not err
+    # the H of one hand differs between grids, which is why it is reported
+    h = [json.loads(run_cli(capsys, "metric", T42F, "--object", CIRCLE, "--nx", nx, "--ny", ny, "--nbeta", "1",
+                            "--per-joint", "2", "--json")[1])["H"] for nx, ny in (("6", "4"), ("9", "6"))]
+    assert h[0] > 0 and h[1] > 0 and abs(h[0] - h[1]) > 1e-3 * h[0]
+    rc, helptext, _ = run_cli(capsys, "metric", "--help")
+    assert "The scores depend on the pose grid" in " ".join(helptext.split())
+
+
+def test_metric_warns_about_an_object_that_never_fits(capsys):
+    import json
+
+    rc, out, err = run_cli(capsys, "metric", T42F, "--object", "circle:radius=2", "--object", CIRCLE,
+                           *METRIC_SMALL, "--json")
+    assert rc == 0
+    d = json.loads(out)
+    assert d["objects"][0]["Q_valid"] == 0 and d["objects"][0]["H_O"] == 0.0 and d["objects"][1]["Q_valid"] > 0
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("cagekit: warning: circle:radius=2 has no valid pose on the "
+                                                   "6 x 4 grid")
+
+
+def test_spatial_metric_reports_its_preset(capsys):
+    import json
+
+    d = json.loads(run_cli(capsys, "metric", "spatial:t42f", "--object", "cube:side=0.3", "--preset", "test",
+                           "--quiet", "--json")[1])
+    assert d["grid"] == {"preset": "test"}
+
+
+def test_demo_json_reports_the_metric_grid(capsys, monkeypatch, tmp_path):
+    import json
+
+    import cagekit.cli.cmd_demo as demo
+
+    monkeypatch.setattr(demo, "GRID", (9, 6))  # the demo's 49 x 24 takes a minute
+    rc, out, err = run_cli(capsys, "demo", "--out", str(tmp_path / "d"), "--json", "--quiet")
+    assert rc == 0, err
+    m = json.loads(out)["metric"]
+    assert m["grid"] == {"nx": 9, "ny": 6, "nbeta": 1, "per_joint": 10} and m["H_O"] > 0
