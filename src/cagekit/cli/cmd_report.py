@@ -150,7 +150,7 @@ def _spatial(rank_json: str, out: Path) -> tuple[dict, list[str]]:
         st.done()
         slices = energy_slices(hand, solid, u, stages=st)
     res = (f"at the '{preset}' resolution preset" if preset else
-           "preset not recorded in the JSON (written by 'cagekit rank spatial --json' without --detail; its "
+           "preset not recorded in the JSON (written by a cagekit before 0.1 recorded it always; the "
            "default is 'standard')")
     lines = ["## Spatial hands", "", f"Ranking by the 6-D manipulability M_avg, from `{rank_json}`, {res}.", "",
              "![ranking](spatial_ranking.png)", "", "| hand | actuators | M_avg |", "| --- | --- | --- |"]

@@ -109,8 +109,8 @@ def ranking_from_json(path):
 
 
 def ranking_preset(data) -> str | None:
-    """The resolution preset of a ``cagekit rank spatial --json`` result: its ``preset`` (written with
-    ``--detail``) or the hands' ``settings.preset``; None when the JSON does not record it (plain ``--json``)."""
+    """The resolution preset of a ``cagekit rank spatial --json`` result: its ``preset`` (always written now)
+    or the hands' ``settings.preset`` (``--detail``); None when the JSON does not record it (older files)."""
     if isinstance(data.get("preset"), str):
         return data["preset"]
     found = {h["settings"].get("preset") for h in data.get("hands", ())
