@@ -150,8 +150,8 @@ def _spatial(rank_json: str, out: Path) -> tuple[dict, list[str]]:
         st.done()
         slices = energy_slices(hand, solid, u, stages=st)
     res = (f"at the '{preset}' resolution preset" if preset else
-           "preset not recorded in the JSON (written by a cagekit before 0.1 recorded it always; the "
-           "default is 'standard')")
+           "preset not recorded in the JSON (written by an older cagekit: 'rank spatial --json' now "
+           "records it always; the default is 'standard')")
     lines = ["## Spatial hands", "", f"Ranking by the 6-D manipulability M_avg, from `{rank_json}`, {res}.", "",
              "![ranking](spatial_ranking.png)", "", "| hand | actuators | M_avg |", "| --- | --- | --- |"]
     lines += [f"| {r['name']} | {r['actuators']} | {r['M_avg']:.4g} |"
