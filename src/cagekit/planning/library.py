@@ -40,7 +40,11 @@ FAMILIES = ("fingers", "joints")
 
 #: Default position grid of a library (nx, ny): at least the 40 x 20 of the planning benchmark, and
 #: nearly square cells over the default extents (1.5 x 0.95 finger lengths for the built-in hands), so
-#: that the eight neighbour directions of the graph are close to multiples of 45 degrees.
+#: that the eight neighbour directions of the graph are close to multiples of 45 degrees.  Unlike the
+#: field's default (25 columns, :meth:`PoseGrid.default`) it keeps an even column count, so x = 0 is
+#: not a node: the planning benchmark and the README's planning numbers (benchmarks/bench_planning.py,
+#: docs/bench_planning.json) were measured on 40 x 25, and planning uses the object's settled positions
+#: between nodes, not a grid column; give ``--grid 41,25`` for a node on the axis.
 DEFAULT_GRID = (40, 25)
 
 
