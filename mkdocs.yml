@@ -6,6 +6,7 @@ site_dir: site
 strict: true
 exclude_docs: |
   /hooks/
+  /figures/*.py
 hooks:
   - docs/hooks/cli_reference.py
 theme:
