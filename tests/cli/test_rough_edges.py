@@ -44,7 +44,7 @@ def test_a_directory_given_as_the_hand_says_so(capsys, tmp_path):
 def test_rank_spatial_with_a_planar_builtin_names_the_spatial_hands(capsys):
     rc, _, err = run_cli(capsys, "rank", "spatial", "--hands", T42F, "--preset", "test")
     assert rc == 2 and len(err.strip().splitlines()) == 1
-    assert "builtin:t42f is a planar hand" in err and "spatial:builtin" not in err and "this command takes" in err
+    assert "builtin:t42f: is a planar hand" in err and "spatial:builtin" not in err and "this command takes" in err
     from cagekit.spatial.handfile import builtin_spatial_hands
 
     assert all(n in err for n in builtin_spatial_hands()) and "spatial:t42f is the spatial model" in err

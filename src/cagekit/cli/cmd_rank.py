@@ -80,7 +80,7 @@ def _hand_refs(names):
             name = n.split(":", 1)[1]
             same = (f"; spatial:{name} is the spatial model of the same hand" if name in builtin_spatial_hands()
                     else "")
-            raise UserError(f"{n} is a planar hand (builtin:NAME names the planar hands); this command takes "
+            raise UserError("is a planar hand (builtin:NAME names the planar hands); this command takes "
                             f"spatial hands: NAME or spatial:NAME, one of {', '.join(builtin_spatial_hands())}, "
                             f"or a spatial hand file{same}", source=n)
         if n.startswith(("spatial:", "mjcf:", "urdf:")) or n.endswith((".yaml", ".yml")):
