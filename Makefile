@@ -30,24 +30,18 @@ docs: $(STAMP)
 # Wheel and sdist in ./dist, checked by twine.
 dist: $(STAMP)
 	rm -rf dist
-	$(VENV)/bin/python -m build --outdir dist .
+	$(VENV)/bin/python -m build --quiet --outdir dist .
 	$(VENV)/bin/twine check --strict dist/*
 
 # Install the wheel alone in a fresh virtual environment (dependencies from PyPI, pip's cache reused)
-# and run the command and an import from outside the source tree.
+# and, from outside the source tree, run the command, import every module and compute once (.ci/wheel_smoke.py).
 WHEEL_VENV := build/wheel-venv
 wheel-check: dist
 	rm -rf $(WHEEL_VENV)
 	$(PYTHON) -m venv $(WHEEL_VENV)
 	$(WHEEL_VENV)/bin/python -m pip install --quiet dist/cagekit-*.whl
-	cd /tmp && $(CURDIR)/$(WHEEL_VENV)/bin/cagekit --help > /dev/null
-	cd /tmp && $(CURDIR)/$(WHEEL_VENV)/bin/cagekit --version
-	cd /tmp && $(CURDIR)/$(WHEEL_VENV)/bin/python -c "import cagekit, importlib.resources as r; \
-	from cagekit.spatial import load_spatial_hand; \
-	assert r.files('cagekit').joinpath('py.typed').is_file(); \
-	assert cagekit.__file__.startswith('$(CURDIR)/$(WHEEL_VENV)/'), cagekit.__file__; \
-	h = cagekit.load_hand('builtin:t42f'); s = load_spatial_hand('spatial:allegro'); \
-	print('wheel OK: cagekit', cagekit.__version__, 'from', cagekit.__file__)"
+	cd $(WHEEL_VENV) && bin/cagekit --help > /dev/null && bin/cagekit --version
+	cd $(WHEEL_VENV) && bin/python $(CURDIR)/.ci/wheel_smoke.py
 
 bench: $(STAMP)
 	$(VENV)/bin/python benchmarks/bench_engine.py
