@@ -1,14 +1,20 @@
-"""MkDocs hook: the command-line reference page (``cli.md``), generated from the argparse parsers.
+"""MkDocs hook: generated pages (the command-line reference, the example notebook) and a check of the hand-file page.
+
+The command-line reference (``cli.md``) is generated from the argparse parsers.
 
 Every command and sub-command of ``cagekit`` (as :func:`cagekit.cli.main.build_parser` builds them)
 gets a heading and its ``--help`` text, so the page cannot drift from the code.  The help is
 rendered at a fixed width of 80 columns, independent of the terminal that runs ``mkdocs``.
+
+The example notebook page (``notebook.md``) is rendered from the stored notebook, its outputs and
+figures included (no nbconvert needed).
 """
 
 from __future__ import annotations
 
 import argparse
 import os
+from pathlib import Path
 
 PAGE = "cli.md"
 
@@ -60,10 +66,45 @@ def render() -> str:
             os.environ["COLUMNS"] = old
 
 
+NOTEBOOK = "examples/design_your_own_hand.ipynb"
+NOTEBOOK_PAGE = "notebook.md"
+
+
+def render_notebook(path) -> str:
+    """The example notebook as a page: its markdown cells, its code, and its stored outputs (figures inline)."""
+    import json
+
+    nb = json.loads(Path(path).read_text())
+    out = []
+    for cell in nb["cells"]:
+        src = "".join(cell["source"])
+        if cell["cell_type"] == "markdown":
+            out.append(src + "\n")
+            continue
+        if cell["cell_type"] != "code":
+            continue
+        out.append("```python\n" + src.rstrip() + "\n```\n")
+        for o in cell.get("outputs", []):
+            data = o.get("data", {})
+            if o["output_type"] == "stream" and o.get("name") == "stdout":
+                out.append("```text\n" + "".join(o["text"]).rstrip() + "\n```\n")
+            elif "image/png" in data:
+                png = data["image/png"]
+                png = "".join(png) if isinstance(png, list) else png
+                out.append(f"![figure](data:image/png;base64,{png.strip()})\n")
+            elif "text/plain" in data:
+                out.append("```text\n" + "".join(data["text/plain"]).rstrip() + "\n```\n")
+    note = (f"*This page is `{NOTEBOOK}` as stored, with its outputs; the test suite runs it in a fresh "
+            "kernel (`tests/test_notebook.py`).*\n")
+    return out[0] + "\n" + note + "\n" + "\n".join(out[1:])
+
+
 def on_files(files, config):
     from mkdocs.structure.files import File
 
     files.append(File.generated(config, PAGE, content=render()))
+    root = Path(config["config_file_path"]).parent
+    files.append(File.generated(config, NOTEBOOK_PAGE, content=render_notebook(root / NOTEBOOK)))
     return files
 
 
