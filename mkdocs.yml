@@ -22,6 +22,7 @@ nav:
   - Getting started: index.md
   - The model: model.md
   - "Tutorial: design your own hand": tutorial.md
+  - Example notebook: notebook.md
   - Hand files: handfiles.md
   - Command line: cli.md
   - API reference: api.md
