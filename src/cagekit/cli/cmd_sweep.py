@@ -51,7 +51,8 @@ def register(sub) -> None:
                          "objects (list of object specs), nx, ny (integers >= 2), nbeta (1 or >= 3), per_joint "
                          "(>= 2), asymmetric (true/false), engine_sizes (joint-grid sizes by joints per finger, "
                          "e.g. {\"1\": [257], \"2\": [49, 25], \"3\": [25, 13, 13]}), containment (true/false), "
-                         "normalisation (workspace or per_valid_pose), refine_top (>= 0), "
+                         "normalisation (workspace or per_valid_pose), score_definition (2, the only one computed), "
+                         "refine_top (>= 0), "
                          "refine_levels (set points per joint by joints per finger, e.g. {\"1\": 25, \"2\": 13, "
                          "\"3\": 7}); the command-line options override the file")
     pl.add_argument("--per-joint", type=int, default=None, help="set points per joint of the screening (default 4)")

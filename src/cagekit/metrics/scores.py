@@ -440,12 +440,13 @@ def hand_scores(hand, objects, *, grids=None, nx: int = 24, ny: int = 12, nbeta:
 
     Examples
     --------
-    The T42-like hand and one circle on a coarse grid (3 set points per joint):
+    The T42-like hand and one circle on a coarse grid (3 set points per joint); Q counts the 24 poses
+    clear of the palm, of which the hand reaches 18:
 
     >>> from cagekit import load_hand
     >>> r = hand_scores(load_hand("builtin:t42f"), ["circle:radius=0.15"], nx=6, ny=4, nbeta=1, per_joint=3)
-    >>> r.objects[0].Q, round(r.H, 5), round(r.M_avg, 4)
-    (18, 0.00285, 0.348)
+    >>> r.objects[0].Q, r.objects[0].Q_valid, round(r.H, 5), round(r.M_avg, 4)
+    (24, 18, 0.00256, 0.261)
     """
     from cagekit.energy.field import PoseGrid, compute_field, setpoint_grid
     from cagekit.geometry.shapes import Shape, parse_object
