@@ -94,6 +94,10 @@ class SweepStore:
         store = cls(path, con, stage)
         p = store._p
         try:
+            tables = {r[0] for r in con.execute("SELECT name FROM sqlite_master WHERE type = 'table'")}
+            if on_disk and tables and "meta" not in tables:  # another program's database: never write into it
+                con.close()
+                raise cls._not_a_store(path, f"it has tables {', '.join(sorted(tables))} and no sweep metadata")
             exists = on_disk and store.has_stage() and store._has_designs()
             if exists and not resume:
                 con.close()
