@@ -72,3 +72,16 @@ def test_conveyor_graph_is_one_component():
     assert total[centre] == total.min()
     with pytest.raises(ValueError):
         summed_distances(g, weight="hops")
+
+
+def test_component_distances_stay_inside_the_component():
+    from cagekit.planning.analysis import component_distances
+
+    # A directed 4-cycle (nodes 0-3) and node 4, which only receives an edge from node 0.
+    g = make_graph([(0, 0), (1, 0), (1, 1), (0, 1), (2, 2)], [(0, 1), (1, 2), (2, 3), (3, 0), (0, 4)])
+    nodes, total = component_distances(g)
+    assert nodes.tolist() == [0, 1, 2, 3]
+    assert total.tolist() == [6.0] * 4  # 1 + 2 + 3 inside the cycle; node 4 (reachable from 0) left out
+    full, _ = summed_distances(g)
+    assert full[0] == 7.0  # the whole-graph sum of node 0 includes node 4
+    assert component_distances(g, k=1)[0].tolist() == [4]

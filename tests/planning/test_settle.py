@@ -197,9 +197,11 @@ def test_acceptance_noise_off_on_a_t42f_library(t42f_library):
 
 
 def test_acceptance_noise_off_on_the_t42_example_in_metres():
-    from cagekit.planning.example import example_hand
+    # The fully actuated T42 in metres (the example's hand until 2026-12; the under-actuated builtin:t42_mm
+    # now runs with the dissertation's gradient edges, tests/planning/test_example.py).
+    from cagekit.kinematics.handfile import load_hand
 
-    hand = example_hand()
+    hand = load_hand("builtin:t42f_mm")
     shape = circle(0.022)
     lib = build_library(hand, shape, library_grid(hand, shape, 20, 12), n=10)
     s = run_trials(lib, 60, seed=1).summary()

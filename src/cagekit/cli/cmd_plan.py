@@ -126,7 +126,7 @@ def register(subparsers) -> None:
     ex.add_argument("--json", action="store_true",
                     help="print one JSON object per library, in a list: object, hand, library, edge_model, nodes, "
                          "edges, largest_scc, components [{size, mean_x, mean_y}] (the largest five), "
-                         "summed_distance {min, median, max, best_node_xy, reach_all, most_reached}, figure, and the closed-loop "
+                         "summed_distance {min, median, max, best_node_xy, reach_all, most_reached, in_largest {nodes, min, median, max, best_node_xy}}, figure, and the closed-loop "
                          "summary of 'plan run'")
     ex.add_argument("--quiet", action="store_true", help="no progress bar")
     ex.set_defaults(func=run_example)
@@ -446,7 +446,7 @@ def run_example(args) -> int:
                         "nodes": gs["nodes"], "edges": gs["edges"], "largest_scc": gs["scc_sizes"][:3],
                         "components": [{"size": int(comp.sizes[k]), "mean_x": float(comp.mean_x[k]),
                                         "mean_y": float(comp.mean_y[k])} for k in range(min(5, comp.count))],
-                        "summed_distance": distance_summary(g, total, reached), "figure": str(fig_path), **s})
+                        "summed_distance": distance_summary(g, total, reached, comp), "figure": str(fig_path), **s})
     if args.json:
         print(json.dumps(results))
     else:
@@ -455,9 +455,13 @@ def run_example(args) -> int:
             c = res["components"][0] if res["components"] else None
             where = "" if c is None else f" (largest at x = {1000 * c['mean_x']:.1f} mm, y = {1000 * c['mean_y']:.1f} mm)"
             sd = res["summed_distance"]
+            il = sd["in_largest"]
             dist = (f"summed distance per node min {sd['min']:.0f} / median {sd['median']:.0f} / max {sd['max']:.0f} "
                     f"edges over the {sd['reach_all']} nodes that reach all others" if sd["reach_all"] else
                     f"no node reaches all others (the best reaches {sd['most_reached']} of {res['nodes'] - 1})")
+            if il["nodes"]:
+                dist += (f"; inside the largest component min {il['min']:.0f} / median {il['median']:.0f} / "
+                         f"max {il['max']:.0f} edges")
             print(f"{res['object']} ({res['edge_model']} edges): {res['nodes']} nodes, {res['edges']} edges, "
                   f"largest components {res['largest_scc']}{where}; {dist}; {res['reachable_goals']}/{res['trials']} goals "
                   f"with a path, success {rate}, median steps {res['median_steps']} -> {res['library']}, "
@@ -466,20 +470,29 @@ def run_example(args) -> int:
     return 0
 
 
-def distance_summary(graph, total, reached) -> dict:
-    """Summed shortest-path distances over the nodes that reach every other node (the only ones whose
-    sums compare): min, median, max, and the position of the best-connected node; None when none does."""
+def distance_summary(graph, total, reached, components) -> dict:
+    """Summed shortest-path edge distances: over the nodes that reach every other node (min, median, max,
+    the best-connected node; None when no node does), and inside the largest strongly connected component,
+    where every node reaches every other (``in_largest``: min, median, max, the best node's position)."""
     import numpy as np
+
+    from cagekit.planning.analysis import component_distances
 
     full = np.flatnonzero(reached == graph.n_nodes - 1) if graph.n_nodes else np.zeros(0, dtype=int)
     most = int(reached.max()) if graph.n_nodes else 0
-    if not len(full):
-        return {"min": None, "median": None, "max": None, "best_node_xy": None, "reach_all": 0, "most_reached": most}
-    t = total[full]
-    best = full[int(np.argmin(t))]
-    return {"min": float(t.min()), "median": float(np.median(t)), "max": float(t.max()),
-            "best_node_xy": [float(v) for v in graph.positions[best]], "reach_all": int(len(full)),
-            "most_reached": most}
+
+    def stats(nodes, t):
+        if not len(nodes):
+            return {"min": None, "median": None, "max": None, "best_node_xy": None}
+        best = nodes[int(np.argmin(t))]
+        return {"min": float(t.min()), "median": float(np.median(t)), "max": float(t.max()),
+                "best_node_xy": [float(v) for v in graph.positions[best]]}
+
+    out = stats(full, total[full])
+    out.update({"reach_all": int(len(full)), "most_reached": most})
+    nodes, t = component_distances(graph, components, 0)
+    out["in_largest"] = {"nodes": int(len(nodes)), **stats(nodes, t)}
+    return out
 
 
 def save_graph_figure(lib, graph, path, **kw) -> None:

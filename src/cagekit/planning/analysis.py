@@ -16,7 +16,7 @@ from scipy.sparse import csgraph
 
 from cagekit.planning.graph import EnergyGraph
 
-__all__ = ["Components", "strong_components", "summed_distances", "graph_summary"]
+__all__ = ["Components", "strong_components", "summed_distances", "component_distances", "graph_summary"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -95,6 +95,28 @@ def summed_distances(graph: EnergyGraph, weight: str = "edges") -> tuple[np.ndar
     np.fill_diagonal(finite, False)
     total = np.where(finite, d, 0.0).sum(axis=1)
     return total, finite.sum(axis=1)
+
+
+def component_distances(graph: EnergyGraph, components: Components | None = None, k: int = 0) -> tuple[np.ndarray,
+                                                                                                   np.ndarray]:
+    """Summed shortest-path edge distance of each node of strongly connected component ``k`` to the
+    other nodes of that component, along edges inside it (every node of a component reaches every
+    other, so these sums always compare; the dissertation's per-node summed distance, Fig. 3.4, on
+    the part of the graph where it is defined).
+
+    Returns
+    -------
+    nodes : (n_k,) int
+        The component's node ids.
+    total : (n_k,) float
+    """
+    comp = strong_components(graph) if components is None else components
+    if graph.n_nodes == 0 or k >= comp.count:
+        return np.zeros(0, dtype=np.int64), np.zeros(0)
+    nodes = np.flatnonzero(comp.labels == k)
+    sub = graph.adjacency[nodes][:, nodes]
+    d = csgraph.shortest_path(sub, method="D", directed=True, unweighted=True)
+    return nodes, d.sum(axis=1)
 
 
 def graph_summary(graph: EnergyGraph) -> dict:
