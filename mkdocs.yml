@@ -24,6 +24,7 @@ nav:
   - "Tutorial: design your own hand": tutorial.md
   - Example notebook: notebook.md
   - Hand files: handfiles.md
+  - "Importing MJCF / URDF": import.md
   - Command line: cli.md
   - API reference: api.md
   - Studies:
