@@ -1,4 +1,5 @@
-"""MJCF export of spatial hands and solids (docs: The model, Spatial hands; Physics validation): :func:`spatial_hand_mjcf`.
+"""MJCF export of spatial hands and solids (docs: The model, Spatial hands; Physics validation):
+:func:`spatial_hand_mjcf`.
 
 The MuJoCo world is cagekit's hand frame (palm in the plane z = 0, z toward the object); gravity is off.
 
@@ -17,7 +18,8 @@ The MuJoCo world is cagekit's hand frame (palm in the plane z = 0, z toward the 
 * **Servos**: a force-limited position servo per joint, limit tau K (the energy weight), gain
   kp = tau K / deadband, the planar export's damping and armature (:class:`cagekit.sim.mjcf.SimParams`).
   Joints of one shared input (``shared_inputs``) each get a servo, commanded alike.
-* **Object**: a body on three slides (x, y, z) and a ball joint (box or sphere), mass m and inertia m rho^2 (rho = :attr:`Solid.radius`), the
+* **Object**: a body on three slides (x, y, z) and a ball joint (box or sphere), mass m and inertia m rho^2
+  (rho = :attr:`Solid.radius`), the
   viscous drag c on translations and c rho^2 on rotations (isotropic in the 6-D field metric), and a weld
   to a mocap body ``holder`` (off by default) that holds it while the fingers close.
 * **Friction**: Coulomb ``friction`` on every object contact (elliptic cones; frictionless at 0).

@@ -1,4 +1,5 @@
-"""General spatial serial chains: joints with arbitrary fixed transforms and axes (docs: The model, Fingers, joints and set points; Spatial hands).
+"""General spatial serial chains: joints with arbitrary fixed transforms and axes (docs: The model,
+Fingers, joints and set points; Spatial hands).
 
 A DH table (:mod:`cagekit.spatial.model`) is one way to write a finger; this is the general one, the
 form MJCF and URDF files use.  Same hand frame, same energy model, same engine algorithm

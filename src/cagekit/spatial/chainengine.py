@@ -23,7 +23,8 @@ from cagekit.spatial.chain import ChainFinger
 from cagekit.spatial.engine import rotation_ctx
 from cagekit.spatial.kernels import segment_solid_gap, to_body3
 
-__all__ = ["JointChain", "joint_chain", "chain_points", "chain_frames", "finger_energy", "chain_levers"]
+__all__ = ["JointChain", "joint_chain", "chain_points", "chain_frames", "joint_origins", "finger_energy",
+           "chain_levers"]
 
 JointChain = namedtuple("JointChain", "types fixed axis seg seg_start seg_r slider_r mirror radius reach")
 JointChain.__doc__ = """A general chain as the compiled engine sees it (:meth:`ChainFinger.kernel_arrays`, plus

@@ -25,11 +25,11 @@ joined by joints (URDF form: the child link frame is ``parent link frame @ origi
 6. **Fingertip**: the point of the leaf link's collision geoms farthest from its joint anchor, each geom
    taken as its axis segment (capsule, cylinder: its two ends; sphere: its centre; box: its centre +- its
    half-size along its axis most aligned with the link).  The capsule's radius covers the rest.
-7. **Hand frame** (docs: The model, Spatial hands: palm in the x-y plane, z toward the object): from the palm's largest
-   collision box: z along its thinnest axis, toward the side where the fingertips are with every joint at
-   its upper limit; origin at the centre of that face; x the box's in-plane axis nearest the direction to the mean
-   finger base, pointing to it; the palm's half-extents are the box's along x and y.  Without a palm box: the palm link frame, palm
-   half-extents from the finger bases, and a warning.
+7. **Hand frame** (docs: The model, Spatial hands: palm in the x-y plane, z toward the object): from the
+   palm's largest collision box: z along its thinnest axis, toward the side where the fingertips are with
+   every joint at its upper limit; origin at the centre of that face; x the box's in-plane axis nearest the
+   direction to the mean finger base, pointing to it; the palm's half-extents are the box's along x and y.
+   Without a palm box: the palm link frame, palm half-extents from the finger bases, and a warning.
 8. **Units**: the file's metres, or with ``normalise`` lengths divided by the longest finger's length
    (the sum of its anchor-to-anchor-to-tip distances at zero joint values), or by ``unit`` metres.
    Torques are kept (N m, or N for a prismatic joint).
