@@ -11,7 +11,8 @@ def test_rank_spatial_json_contract(capsys):
     code, out, err = run_cli(capsys, "rank", "spatial", "--hands", "t42f", "model_qf", "--preset", "test", "--json")
     assert code == 0
     d = json.loads(out)
-    assert set(d) == {"elapsed_s", "preset", "hands"} and d["elapsed_s"] >= 0 and d["preset"] == "test"
+    assert set(d) == {"elapsed_s", "preset", "workspace", "hands"} and d["elapsed_s"] >= 0 and d["preset"] == "test"
+    assert d["workspace"] == "fixed"  # the same workspace for every hand (SPEC section 4)
     assert [set(h) for h in d["hands"]] == [{"name", "actuators", "M_avg"}] * 2
     by = {h["name"]: h for h in d["hands"]}
     assert by["t42f"]["actuators"] == 4 and by["model_qf"]["actuators"] == 10

@@ -17,7 +17,7 @@ PI = math.pi
 #: name -> (actuators, per finger the DH rows (type, a, alpha, d, theta)) from SPEC section 8.
 TABLE = {
     "t42": 2, "t42f": 4, "model_o": 5, "model_of": 8, "model_q": 6, "model_qf": 10, "h1": 8, "h2": 8,
-    "model_b": 12, "allegro": 16,
+    "model_b": 11, "allegro": 16,
 }
 DH = {
     "t42f": [[("R", 0.63, 0, 0, 0), ("R", 0.37, 0, 0, 0)]] * 2,
