@@ -20,6 +20,26 @@ def _single_thread_env() -> None:
     # Each worker process is one core's worth of work: keep BLAS and Numba from oversubscribing.
     for var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "NUMBA_NUM_THREADS"):
         os.environ.setdefault(var, "1")
+    _die_with_parent()
+
+
+def _die_with_parent() -> None:
+    """Linux: ask the kernel to end this worker when the sweep process dies (killed, or terminated
+    without cleanup), so no orphaned worker keeps computing results nobody will store."""
+    import sys
+
+    if not sys.platform.startswith("linux"):
+        return
+    import ctypes
+    import signal
+
+    try:
+        libc = ctypes.CDLL(None, use_errno=True)
+        libc.prctl(1, int(signal.SIGTERM), 0, 0, 0)  # 1 = PR_SET_PDEATHSIG
+    except (OSError, AttributeError):  # no prctl: the worker may outlive a killed parent
+        return
+    if os.getppid() == 1:  # the parent died before prctl took effect
+        os._exit(1)
 
 
 def run_local(fn: Callable, items: Sequence, workers: int | None = None) -> Iterator[tuple[int, object]]:
