@@ -70,3 +70,55 @@ def test_chain_file_errors():
     bad["fingers"][0]["joints"][0]["axis"] = [0, 0, 0]
     with pytest.raises(UserError, match=r"axis: must be a non-zero vector"):
         spatial_hand_from_dict(bad)
+
+
+def _coupled_finger(ratio=1.0, offset=0.0):
+    """Two links on hinges about -y (closing raises them off the palm toward +x); joint 1 follows joint 0."""
+    from cagekit.spatial.chain import ChainJoint
+
+    T0 = np.eye(4)
+    T0[:3, 3] = (-0.6, 0.0, 0.0)
+    T1 = np.eye(4)
+    T1[:3, 3] = (0.5, 0.0, 0.0)
+    j0 = ChainJoint("R", T0, (0, -1, 0), (0.0, 1.5), torque=2.0)
+    j1 = ChainJoint("R", T1, (0, -1, 0), (-1.0, 1.5), follows=(0, ratio, offset))
+    return ChainFinger((j0, j1), tip=(0.4, 0.0, 0.0), link_radius=0.03, name="coupled")
+
+
+def test_coupled_joint_energy_against_brute_force():
+    """One motor drives both hinges (q1 = 0.1 + 0.8 q0): the engine's U* equals w (theta - alpha*), alpha* the
+    first contact when closing from the open stop, found by brute force on 4001 samples of the coordinate
+    (exact capsule gaps), within w times one sample step."""
+    from cagekit.spatial.distance import capsule_gap
+    from cagekit.spatial.engine import finger_energy
+
+    f = _coupled_finger(0.8, 0.1)
+    assert f.n_joints == 1 and f.n_chain == 2 and f.weights.tolist() == [2.0]
+    np.testing.assert_allclose([f.lo[0], f.hi[0]], [0.0, 1.5], atol=1e-12)  # 0.1 + 0.8 * 1.5 = 1.3 <= 1.5
+    solid = cube(0.2)
+    pose = np.array([0.1, 0.0, 0.35, 0.0, 0.0, 0.3])
+    thetas = np.array([[0.3], [0.8], [1.2], [1.5]])
+    U, A = finger_energy(f, solid, pose[None], thetas)
+    samples = np.linspace(0.0, 1.5, 4001)
+    pts = finger_points(f, samples[:, None])  # (m, 5, 3): origin, then two points per link
+    segs = np.stack([pts[:, [1, 3]], pts[:, [2, 4]]], axis=-2)  # (m, 2 links, 2, 3)
+    gap = capsule_gap(solid, pose, segs, 0.03).min(axis=-1)
+    hit = np.flatnonzero(gap < -1e-9)
+    assert hit.size and hit[0] > 0
+    contact = samples[hit[0] - 1]
+    for (th,), u in zip(thetas, U[:, 0]):
+        expect = 2.0 * max(th - contact, 0.0)
+        assert abs(u - expect) <= 2.0 * (samples[1] - samples[0]) + 1e-9, (th, u, expect)
+    assert U[-1, 0] > 0.5  # the closed finger presses on the cube: not vacuous
+
+
+def test_coupled_chain_file_round_trip():
+    f = _coupled_finger(0.8, 0.1)
+    d = {"kind": "spatial", "fingers": [f.to_dict()]}
+    h = spatial_hand_from_dict(yaml.safe_load(yaml.safe_dump(d)))
+    g = h.fingers[0]
+    assert g == f and g.n_joints == 1 and h.n_actuators == 1
+    bad = yaml.safe_load(yaml.safe_dump(d))
+    bad["fingers"][0]["joints"][1]["follows"]["joint"] = 1
+    with pytest.raises(UserError, match=r"joints\[1\]\.follows\.joint: must name an earlier joint"):
+        spatial_hand_from_dict(bad)

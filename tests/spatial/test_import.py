@@ -170,3 +170,37 @@ def test_mjcf_shared_input_and_tendon(tmp_path):
     h = _import(p, "mjcf")
     assert h.shared_inputs == (((0, 0), (1, 0)),) and h.n_actuators == 1
     np.testing.assert_allclose(h.fingers[0].tip, (0, 0, 0.05), atol=1e-12)
+
+
+def test_mjcf_coupling_within_a_finger_follows(tmp_path):
+    """An equality q_b = 0.1 + 0.5 q_a in one finger: b follows a (one coordinate), and the imported finger's
+    anchors and tip equal mj_kinematics wherever the coupling holds (1e-9 m)."""
+    from cagekit.spatial.chainengine import chain_frames, joint_origins
+
+    xml = ("<mujoco><compiler angle='radian'/><worldbody><body name='palm'><geom type='box' size='0.05 0.05 0.01'/>"
+           "<body name='p' pos='0.03 0 0.01'><joint name='a' axis='0 1 0' range='0 1.5'/>"
+           "<geom type='capsule' fromto='0 0 0 0 0 0.05' size='0.01'/>"
+           "<body name='d' pos='0 0 0.05'><joint name='b' axis='0 1 0' range='0 1.2'/>"
+           "<geom type='capsule' fromto='0 0 0 0 0 0.04' size='0.008'/></body></body></body></worldbody>"
+           "<equality><joint joint1='b' joint2='a' polycoef='0.1 0.5 0 0 0'/></equality></mujoco>")
+    p = tmp_path / "c.xml"
+    p.write_text(xml)
+    h = _import(p, "mjcf")
+    f = h.fingers[0]
+    assert h.n_actuators == 1 and f.n_chain == 2 and f.joints[1].follows == (0, 0.5, 0.1)
+    from cagekit.spatial.importers.mjcf import compile_without_meshes
+
+    _, m = compile_without_meshes(str(p))
+    d = mujoco.MjData(m)
+    H = None
+    for qa in np.linspace(0.0, 1.5, 7):
+        d.qpos[:] = (qa, 0.1 + 0.5 * qa)
+        mujoco.mj_kinematics(m, d)
+        ref = np.vstack([d.xanchor[[0, 1]], d.xpos[3] + d.xmat[3].reshape(3, 3) @ (0, 0, 0.04)])  # body d's tip
+        if H is None:  # the hand frame in the world, from the first joint frame at this configuration
+            B = np.eye(4)
+            B[:3, :3] = d.xmat[2].reshape(3, 3)  # body p
+            B[:3, 3] = d.xanchor[0]
+            H = B @ np.linalg.inv(chain_frames(f, [qa])[0])
+        mine = joint_origins(f, [qa]) @ H[:3, :3].T + H[:3, 3]
+        assert np.abs(mine - ref).max() < 1e-9

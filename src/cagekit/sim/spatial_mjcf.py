@@ -52,6 +52,11 @@ def as_chain(finger):
     from cagekit.spatial.chain import ChainFinger, dh_as_chain
 
     if isinstance(finger, ChainFinger):
+        if finger.n_chain != finger.n_joints:
+            from cagekit.errors import UserError
+
+            raise UserError(f"finger {finger.name!r} has coupled joints (follows); the spatial MJCF export does not "
+                            "write joint couplings yet")
         return finger
     if finger.coupling is not None:
         from cagekit.errors import UserError

@@ -19,6 +19,12 @@ the slider segment from its joint-frame origin to its body origin (the DH prisma
 
 **Mirror** as in :mod:`cagekit.spatial.model`: the finger is the mirror image (y -> -y) of the chain.
 Tendon coupling (``cagekit.underactuated``) is not supported for general chains.
+
+**Coupled joints.**  A joint with ``follows = (k, ratio, offset)`` has no motor: q_j = offset + ratio q_k,
+k an earlier joint of the finger with its own motor (a rigid linear coupling, as an MJCF joint equality or
+a URDF mimic joint).  The finger's coordinates (``n_joints``, ``lo``, ``hi``, ``weights``, set points and
+configurations) are then those of its motorised joints only; each one's range is narrowed to keep its
+followers within theirs.  :meth:`ChainFinger.joint_values` maps coordinates to every joint's value.
 """
 
 from __future__ import annotations
@@ -74,6 +80,8 @@ class ChainJoint:
     reach : float
         Set by :class:`ChainFinger`: the largest distance from this joint's frame origin to a point of its
         link or to the next joint's frame origin (plus the largest |q| of a P joint).
+    follows : (int, float, float) or None
+        (k, ratio, offset): q = offset + ratio q_k, joint k an earlier motorised joint (module docstring).
     """
 
     type: str
@@ -88,6 +96,7 @@ class ChainJoint:
     collide: bool = True
     name: str = ""
     reach: float = 0.0
+    follows: tuple | None = None
 
     def __post_init__(self):
         if self.type not in ("R", "P"):
@@ -101,6 +110,9 @@ class ChainJoint:
         object.__setattr__(self, "range", (float(self.range[0]), float(self.range[1])))
         if self.points is not None:
             object.__setattr__(self, "points", np.asarray(self.points, dtype=float).reshape(-1, 3))
+        if self.follows is not None:
+            k, r, c = self.follows
+            object.__setattr__(self, "follows", (int(k), float(r), float(c)))
 
     @property
     def weight(self) -> float:
@@ -121,6 +133,8 @@ class ChainJoint:
             d["slider"] = True
         if not self.collide:
             d["collide"] = False
+        if self.follows is not None:
+            d["follows"] = {"joint": self.follows[0], "ratio": self.follows[1], "offset": self.follows[2]}
         if not self.name:
             del d["name"]
         return d
@@ -158,22 +172,88 @@ class ChainFinger(ChainArrays):
         object.__setattr__(self, "tip", np.asarray(self.tip, dtype=float).reshape(3))
         js = list(self.joints)
         for i, j in enumerate(js):
-            pts = self.link_points(i)
+            pts = self._link_points(js, i)
             ext = max([float(np.linalg.norm(p)) for p in pts] + [0.0])
             if i + 1 < len(js):
                 ext = max(ext, float(np.linalg.norm(js[i + 1].frame[:3, 3])))
             slide = max(abs(j.range[0]), abs(j.range[1])) if j.type == "P" else 0.0
             js[i] = replace(j, reach=ext + slide)
         object.__setattr__(self, "joints", tuple(js))
+        for i, j in enumerate(js):
+            if j.follows is not None:
+                k, r, _ = j.follows
+                if not (0 <= k < i) or js[k].follows is not None or r == 0:
+                    raise ValueError(f"joint {i} follows joint {k}: it must be an earlier joint with its own motor, "
+                                     "and the ratio must be non-zero")
+        if js[0].follows is not None:
+            raise ValueError("the first joint cannot follow another")
+        if not self.lo.size or np.any(self.lo >= self.hi):
+            raise ValueError("a coupled joint's range leaves its motor no motion (the ranges do not overlap)")
+
+    # --- coordinates: the motorised joints ------------------------------------------------------------
+    @property
+    def motorised(self) -> tuple[int, ...]:
+        """Indices of the joints with their own motor (all joints when none is coupled)."""
+        return tuple(i for i, j in enumerate(self.joints) if j.follows is None)
+
+    @property
+    def n_joints(self) -> int:
+        """Coordinates of the finger: its motorised joints."""
+        return len(self.motorised)
+
+    @property
+    def n_chain(self) -> int:
+        """Joints of the chain, coupled ones included."""
+        return len(self.joints)
+
+    def _range(self, i: int) -> tuple[float, float]:
+        lo, hi = self.joints[i].range
+        for j in self.joints:
+            if j.follows is not None and j.follows[0] == i:
+                _, r, c = j.follows
+                a, b = sorted(((j.range[0] - c) / r, (j.range[1] - c) / r))
+                lo, hi = max(lo, a), min(hi, b)
+        return lo, hi
+
+    @property
+    def lo(self) -> np.ndarray:
+        return np.array([self._range(i)[0] for i in self.motorised])
+
+    @property
+    def hi(self) -> np.ndarray:
+        return np.array([self._range(i)[1] for i in self.motorised])
+
+    @property
+    def weights(self) -> np.ndarray:
+        """(n_joints,) tau K of the motorised joints."""
+        return np.array([self.joints[i].weight for i in self.motorised])
+
+    def coupling_arrays(self):
+        """(drive (n_chain,) int64: the coordinate driving each joint; ratio, offset (n_chain,))."""
+        col = {i: c for c, i in enumerate(self.motorised)}
+        drive = np.array([col[i] if j.follows is None else col[j.follows[0]] for i, j in enumerate(self.joints)],
+                         dtype=np.int64)
+        ratio = np.array([1.0 if j.follows is None else j.follows[1] for j in self.joints])
+        offset = np.array([0.0 if j.follows is None else j.follows[2] for j in self.joints])
+        return drive, ratio, offset
+
+    def joint_values(self, q) -> np.ndarray:
+        """Coordinates (..., n_joints) -> every joint's value (..., n_chain)."""
+        q = np.asarray(q, dtype=float)
+        drive, ratio, offset = self.coupling_arrays()
+        return offset + ratio * q[..., drive]
 
     # --- geometry -----------------------------------------------------------------------------------
-    def link_points(self, i: int) -> np.ndarray:
-        """(m, 3) link polyline of joint i in its body frame (module docstring)."""
-        j = self.joints[i]
+    def _link_points(self, joints, i: int) -> np.ndarray:
+        j = joints[i]
         if j.points is not None:
             return j.points
-        end = self.joints[i + 1].frame[:3, 3] if i + 1 < len(self.joints) else self.tip
+        end = joints[i + 1].frame[:3, 3] if i + 1 < len(joints) else self.tip
         return np.array([np.zeros(3), end])
+
+    def link_points(self, i: int) -> np.ndarray:
+        """(m, 3) link polyline of joint i (chain index) in its body frame (module docstring)."""
+        return self._link_points(self.joints, i)
 
     def link_radius_of(self, i: int) -> float:
         r = self.joints[i].radius
@@ -181,7 +261,7 @@ class ChainFinger(ChainArrays):
 
     @property
     def max_radius(self) -> float:
-        return max(self.link_radius_of(i) for i in range(self.n_joints))
+        return max(self.link_radius_of(i) for i in range(self.n_chain))
 
     # --- actuators (as SpatialFinger without a tendon) -----------------------------------------------
     @property
@@ -221,8 +301,11 @@ class ChainFinger(ChainArrays):
     def kernel_arrays(self):
         """(types (n,) int64 0=R 1=P, fixed (n, 12) [R row-major, t] (the first includes the base),
         axis (n, 3), seg (m, 6) body-frame segments [a, b], seg_start (n + 1,) int64, seg_r (m,),
-        slider_r (n,) (the slider capsule's radius, < 0: none), mirror sign, largest radius)."""
-        n = self.n_joints
+        slider_r (n,) (the slider capsule's radius, < 0: none), mirror sign, largest radius, then the
+        couplings: drive, ratio, offset (n,) (:meth:`coupling_arrays`), level (n,) int64 (the coordinate
+        whose grid level places joint j: the last motorised joint up to j) and block (n_joints + 1,) int64
+        (joints block[k]..block[k + 1] - 1 are placed at level k)); n = the chain's joints."""
+        n = self.n_chain
         types = np.array([0 if j.type == "R" else 1 for j in self.joints], dtype=np.int64)
         fixed = np.empty((n, 12))
         axis = np.empty((n, 3))
@@ -244,8 +327,12 @@ class ChainFinger(ChainArrays):
                         rads.append(r)
             start.append(len(segs))
         seg = np.array(segs, dtype=float).reshape(-1, 6)
+        drive, ratio, offset = self.coupling_arrays()
+        level = np.maximum.accumulate(drive)  # the coordinate whose grid level places joint j
+        block = np.searchsorted(level, np.arange(self.n_joints + 1)).astype(np.int64)
         return (types, fixed, axis, seg, np.array(start, dtype=np.int64), np.array(rads, dtype=float), slider_r,
-                -1.0 if self.mirror else 1.0, float(self.max_radius))
+                -1.0 if self.mirror else 1.0, float(self.max_radius), drive, ratio, offset, level.astype(np.int64),
+                block)
 
     def to_dict(self) -> dict:
         return {"name": self.name, "base": {"origin": self.base[:3, 3].tolist(), "x": self.base[:3, 0].tolist(),

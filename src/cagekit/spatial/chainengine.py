@@ -24,12 +24,14 @@ from cagekit.spatial.engine import rotation_ctx
 from cagekit.spatial.kernels import segment_solid_gap, to_body3
 
 __all__ = ["JointChain", "joint_chain", "chain_points", "chain_frames", "joint_origins", "finger_energy",
-           "chain_levers"]
+           "chain_levers", "coordinate_levers"]
 
-JointChain = namedtuple("JointChain", "types fixed axis seg seg_start seg_r slider_r mirror radius reach")
+JointChain = namedtuple("JointChain", "types fixed axis seg seg_start seg_r slider_r mirror radius drive ratio offset "
+                                     "level block reach")
 JointChain.__doc__ = """A general chain as the compiled engine sees it (:meth:`ChainFinger.kernel_arrays`, plus
 ``reach``: an upper bound of the distance from the first joint's origin to any link point, slider motion
-included)."""
+included).  The engine's coordinates are the motorised joints; joint j's value is
+``offset[j] + ratio[j] * alpha[drive[j]]``."""
 
 
 def joint_chain(finger: ChainFinger) -> JointChain:
@@ -138,11 +140,16 @@ def _pose_context(model, scene, pose):
     return rotation_ctx(pose, scene, model.radius)
 
 
+@nb.njit(cache=True, inline="always")
+def _q(model, j, alpha):
+    return model.offset[j] + model.ratio[j] * alpha[model.drive[j]]
+
+
 @nb.njit(cache=True)
 def _config_free(alpha, model, scene, ctx):
     F = _IDENT
-    for j in range(alpha.shape[0]):
-        J, B = _step(F, j, alpha[j], model)
+    for j in range(model.types.shape[0]):
+        J, B = _step(F, j, _q(model, j, alpha), model)
         if _link_gap(J, B, j, model, scene, ctx) < -TOL_CONTACT:
             return False
         F = B
@@ -151,35 +158,50 @@ def _config_free(alpha, model, scene, ctx):
 
 @nb.njit(cache=True)
 def _gap_grid(G, sizes, model, scene, ctx, gap):
-    """Per grid cell, a lower bound of its smallest link gap, level by level (prefix body frames kept)."""
+    """Per grid cell, a lower bound of its smallest link gap, level by level (prefix body frames kept): level
+    l places the joints of block l (the motorised joint l and the joints coupled to earlier ones after it)."""
     n = sizes.shape[0]
     total = gap.shape[0]
     A = np.empty((total, 12))
     Bb = np.empty((total, 12))
     g0 = np.empty(total)
+    X = np.zeros((total, n))  # the prefix's coordinates (coupled joints read earlier ones)
+    Xb = np.zeros((total, n))
+    alpha = np.zeros(n)
     for k in range(12):
         A[0, k] = _IDENT[k]
     g0[0] = np.inf
     cnt = 1
-    for j in range(n):
-        N = sizes[j]
-        last = j == n - 1
+    for lev in range(n):
+        N = sizes[lev]
+        last = lev == n - 1
         for p in range(cnt):
-            Fp = _row(A, p)
             gp = g0[p]
+            for c in range(lev):
+                alpha[c] = X[p, c]
             for k in range(N):
                 idx = p * N + k
-                J, B = _step(Fp, j, G[j, k], model)
-                gap[idx] = min(gp, _link_gap(J, B, j, model, scene, ctx))
+                alpha[lev] = G[lev, k]
+                F = _row(A, p)
+                g = gp
+                for j in range(model.block[lev], model.block[lev + 1]):
+                    J, B = _step(F, j, _q(model, j, alpha), model)
+                    g = min(g, _link_gap(J, B, j, model, scene, ctx))
+                    F = B
+                gap[idx] = g
                 if not last:
                     for m in range(12):
-                        Bb[idx, m] = B[m]
+                        Bb[idx, m] = F[m]
+                    for c in range(lev + 1):
+                        Xb[idx, c] = alpha[c]
         cnt *= N
         if not last:
             for i in range(cnt):
                 g0[i] = gap[i]
                 for m in range(12):
                     A[i, m] = Bb[i, m]
+                for c in range(lev + 1):
+                    X[i, c] = Xb[i, c]
 
 
 @nb.njit(cache=True)
@@ -192,12 +214,12 @@ def _free_grid(G, sizes, model, scene, ctx, free):
 
 @nb.njit(cache=True)
 def _gap_from(alpha, j0, model, scene, ctx):
-    """A lower bound of the gap of the links of joints j0..n-1."""
+    """A lower bound of the gap of the links that move with coordinate j0 (the joints placed at level >= j0)."""
     F = _IDENT
     g = np.inf
-    for j in range(alpha.shape[0]):
-        J, B = _step(F, j, alpha[j], model)
-        if j >= j0:
+    for j in range(model.types.shape[0]):
+        J, B = _step(F, j, _q(model, j, alpha), model)
+        if model.level[j] >= j0:
             g = min(g, _link_gap(J, B, j, model, scene, ctx))
         F = B
     return g
@@ -236,15 +258,17 @@ def _flat(finger, q):
 
 
 def chain_frames(finger: ChainFinger, q) -> np.ndarray:
-    """Body frames 1..n as 4x4 transforms (..., n, 4, 4) in the hand frame before the mirror."""
+    """Body frames of every joint (..., n_chain, 4, 4) in the hand frame before the mirror, for coordinates
+    (..., n_joints) (the motorised joints; :meth:`ChainFinger.joint_values`)."""
     a, flat = _flat(finger, q)
-    F = np.empty((len(flat), finger.n_joints, 12))
-    _batch_frames(flat, joint_chain(finger), F)
-    T = np.zeros((len(flat), finger.n_joints, 4, 4))
+    n = finger.n_chain
+    F = np.empty((len(flat), n, 12))
+    _batch_frames(np.ascontiguousarray(finger.joint_values(flat)), joint_chain(finger), F)
+    T = np.zeros((len(flat), n, 4, 4))
     T[..., :3, :3] = F[..., :9].reshape(len(flat), -1, 3, 3)
     T[..., :3, 3] = F[..., 9:]
     T[..., 3, 3] = 1.0
-    return T.reshape(a.shape[:-1] + (finger.n_joints, 4, 4))
+    return T.reshape(a.shape[:-1] + (n, 4, 4))
 
 
 def chain_points(finger: ChainFinger, q) -> np.ndarray:
@@ -252,7 +276,7 @@ def chain_points(finger: ChainFinger, q) -> np.ndarray:
     each joint's link points (body frame), the last point the fingertip."""
     T = chain_frames(finger, q)
     pts = [(finger.base @ finger.joints[0].frame)[:3, 3] + np.zeros(T.shape[:-3] + (1, 3))]
-    for i in range(finger.n_joints):
+    for i in range(finger.n_chain):
         P = finger.link_points(i)
         R, t = T[..., i, :3, :3], T[..., i, :3, 3]
         pts.append(np.einsum("...ab,mb->...ma", R, P) + t[..., None, :])
@@ -263,7 +287,8 @@ def chain_points(finger: ChainFinger, q) -> np.ndarray:
 
 
 def joint_origins(finger: ChainFinger, q) -> np.ndarray:
-    """(..., n + 1, 3): the body origins of joints 1..n (on their axes) then the fingertip, hand frame."""
+    """(..., n_chain + 1, 3): the body origins of every joint (on their axes) then the fingertip, hand frame,
+    for coordinates (..., n_joints)."""
     T = chain_frames(finger, q)
     tip = np.einsum("...ab,b->...a", T[..., -1, :3, :3], finger.tip) + T[..., -1, :3, 3]
     out = np.concatenate([T[..., :, :3, 3], tip[..., None, :]], axis=-2)
@@ -273,10 +298,27 @@ def joint_origins(finger: ChainFinger, q) -> np.ndarray:
 
 
 def chain_levers(finger: ChainFinger) -> np.ndarray:
-    """Per joint, the largest distance a point of the links it moves travels per unit of joint motion."""
+    """Per coordinate, the largest distance a point of the links it moves travels per unit of its motion (the
+    sum over the joints it drives of |ratio| times the joint's lever)."""
     reach = [j.reach for j in finger.joints]
-    return np.array([sum(reach[i:]) + finger.max_radius if j.type == "R" else 1.0
-                     for i, j in enumerate(finger.joints)])
+    lever = [sum(reach[i:]) + finger.max_radius if j.type == "R" else 1.0 for i, j in enumerate(finger.joints)]
+    drive, ratio, _ = finger.coupling_arrays()
+    out = np.zeros(finger.n_joints)
+    for i in range(finger.n_chain):
+        out[drive[i]] += abs(ratio[i]) * lever[i]
+    return out
+
+
+def coordinate_levers(finger: ChainFinger) -> np.ndarray:
+    """Per coordinate, its span times the reach it moves (:func:`chain_levers` without the link radius), for
+    :func:`cagekit.spatial.engine.default_sizes`."""
+    reach = [j.reach for j in finger.joints]
+    lever = [max(sum(reach[i:]), 1e-3) if j.type == "R" else 1.0 for i, j in enumerate(finger.joints)]
+    drive, ratio, _ = finger.coupling_arrays()
+    out = np.zeros(finger.n_joints)
+    for i in range(finger.n_chain):
+        out[drive[i]] += abs(ratio[i]) * lever[i]
+    return out * (finger.hi - finger.lo)
 
 
 def finger_energy(finger: ChainFinger, solid, poses, setpoints, *, sizes=None, iters: int | None = None):

@@ -18,9 +18,12 @@ general chain::
           slider: false            # P only: the slider segment is part of the link
           collide: true
           name: ffj1               # optional
+          follows: {joint: 1, ratio: 1.0, offset: 0}  # optional: no motor, q = offset + ratio q_joint
 
 Numbers as in DH fingers (expressions of pi allowed).  A P joint's range may be negative (the joint frame
-fixes where q = 0 is).  Mixing DH and general joints in one finger is refused.
+fixes where q = 0 is).  Mixing DH and general joints in one finger is refused.  ``follows`` couples a joint
+rigidly to an earlier motorised joint of the finger (index in the finger's joint list): the finger's set
+points and configurations are then those of its motorised joints (:mod:`cagekit.spatial.chain`).
 """
 
 from __future__ import annotations
@@ -35,7 +38,7 @@ from cagekit.kinematics.filefields import check_keys
 __all__ = ["is_chain_finger", "chain_finger_from_dict", "CHAIN_JOINT_KEYS"]
 
 CHAIN_JOINT_KEYS = {"type", "frame", "axis", "range", "torque", "transmission", "link", "radius", "slider",
-                    "collide", "name"}
+                    "collide", "name", "follows"}
 _DH_KEYS = {"a", "alpha", "d", "theta", "pinion_radius"}
 
 
@@ -98,8 +101,19 @@ def chain_finger_from_dict(fd: dict, index: int, link_radius: float, source: str
             flags[key] = v
         if flags["slider"] and jt != "P":
             raise UserError("'slider' applies to prismatic joints only", source=source, field=f"{jf}.slider")
+        follows = None
+        if "follows" in jd:
+            fw = check_keys(jd["follows"], {"joint", "ratio", "offset"}, source, f"{jf}.follows")
+            k0 = fw.get("joint")
+            if isinstance(k0, bool) or not isinstance(k0, int) or not 0 <= k0 < k or joints[k0].follows is not None:
+                raise UserError(f"must name an earlier joint of the finger with its own motor (0..{k - 1}), got "
+                                f"{k0!r}", source=source, field=f"{jf}.follows.joint")
+            ratio = number(fw.get("ratio", 1.0), source, f"{jf}.follows.ratio")
+            if ratio == 0:
+                raise UserError("must be non-zero", source=source, field=f"{jf}.follows.ratio")
+            follows = (k0, ratio, number(fw.get("offset", 0.0), source, f"{jf}.follows.offset"))
         joints.append(ChainJoint(jt, frame, axis, (lo, hi), torque, trans, pts, radius, flags["slider"],
-                                 flags["collide"], str(jd.get("name", ""))))
+                                 flags["collide"], str(jd.get("name", "")), follows=follows))
     if "coupling" in fd:
         raise UserError("tendon coupling is supported for DH fingers only", source=source, field=f"{field}.coupling")
     if "tip" not in fd:
@@ -112,9 +126,12 @@ def chain_finger_from_dict(fd: dict, index: int, link_radius: float, source: str
     r = number(fd.get("link_radius", link_radius), source, f"{field}.link_radius")
     if r < 0:
         raise UserError(f"must be >= 0, got {r}", source=source, field=f"{field}.link_radius")
-    finger = ChainFinger(tuple(joints), tip, base_frame(fd.get("base", {}), source, f"{field}.base"), mirror, r,
-                         str(fd.get("name", f"finger {index + 1}")))
-    if all(np.linalg.norm(b - a) == 0 for i in range(finger.n_joints)
+    try:
+        finger = ChainFinger(tuple(joints), tip, base_frame(fd.get("base", {}), source, f"{field}.base"), mirror, r,
+                             str(fd.get("name", f"finger {index + 1}")))
+    except ValueError as exc:
+        raise UserError(str(exc), source=source, field=f"{field}.joints") from None
+    if all(np.linalg.norm(b - a) == 0 for i in range(finger.n_chain)
            for a, b in zip(finger.link_points(i)[:-1], finger.link_points(i)[1:])) \
             and not any(j.slider for j in joints):
         raise UserError("every link of the finger has zero length: give a tip or link points away from the joints",

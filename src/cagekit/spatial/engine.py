@@ -348,6 +348,10 @@ def default_sizes(finger: SpatialFinger, budget: int = 20000, minimum: int = 5) 
         span = j.range[1] - j.range[0]
         lev = max(sum(rest[i:]), 1e-3) if j.type == "R" else 1.0
         lever.append(span * lev)
+    if getattr(finger, "n_chain", finger.n_joints) != finger.n_joints:  # a general chain with coupled joints
+        from cagekit.spatial.chainengine import coordinate_levers
+
+        lever = coordinate_levers(finger)
     lever = np.maximum(np.array(lever), 1e-9)
     n = len(lever)
     # prod(lever / delta + 1) ~ budget: solve for delta by bisection

@@ -10,10 +10,12 @@ joined by joints (URDF form: the child link frame is ``parent link frame @ origi
 2. **Joints**: revolute (hinge) and prismatic (slide) with their axes and ranges (a joint without a range:
    [-pi, pi] for R, refused for P); fixed joints and jointless bodies are folded into the transforms and
    their geoms into the parent link.  Other joint types (ball, free, planar) are refused.
-3. **Couplings**: a linear coupling of two joints in different fingers with ratio 1 and no offset (MJCF
-   joint equality, URDF mimic) makes them one shared input (``shared_inputs``); other couplings (within a
-   finger, other ratios, fixed tendons) are refused with a message naming the joints; a closed loop
-   (MJCF connect / weld equality) is refused naming the joints on the loop.
+3. **Couplings** (MJCF joint equality, URDF mimic): a linear coupling q_a = offset + ratio q_b of two joints
+   of one finger makes the later one follow the earlier (no motor of its own, :mod:`cagekit.spatial.chain`);
+   of two fingers, with ratio 1 and no offset, one shared input (``shared_inputs``).  Other couplings
+   (across fingers with another ratio, chained couplings, nonlinear polynomials, actuated fixed tendons)
+   are refused with a message naming the joints; a closed loop (MJCF connect / weld equality) is refused
+   naming the joints on the loop.
 4. **Torques**: from the actuator limits (MJCF: |gear| x the largest |forcerange| of a force-limited
    actuator on the joint, or the joint's actuatorfrcrange; URDF: effort > 0); otherwise
    :data:`DEFAULT_TORQUE` and a warning.
@@ -261,18 +263,37 @@ def hand_dict(tree: Tree, *, palm: str | None = None, normalise: bool = False, u
     if not chains:
         raise UserError(f"no revolute or prismatic joints below the palm {palm!r}", source=src)
     where = {j.name: (k, i) for k, c in enumerate(chains) for i, j in enumerate(c)}
-    shared = []
+    shared_names, follows = [], {}
     for c in tree.couplings:
         a, b, ratio, offset = c
         if a not in where or b not in where:
             continue
         (fa, ja), (fb, jb) = where[a], where[b]
-        if fa != fb and abs(ratio - 1.0) < 1e-12 and abs(offset) < 1e-12:
-            shared.append([[fb, jb], [fa, ja]])
-        else:
-            raise UserError(f"joints {a} and {b} are coupled (q_{a} = {offset:g} + {ratio:g} q_{b}); cagekit imports "
-                            "only couplings of joints in different fingers with ratio 1 and no offset (a shared "
-                            "input)", source=src)
+        what = f"joints {a} and {b} are coupled (q_{a} = {offset:g} + {ratio:g} q_{b})"
+        if fa != fb:
+            if abs(ratio - 1.0) > 1e-12 or abs(offset) > 1e-12:
+                raise UserError(f"{what}; across fingers cagekit imports only ratio 1 and no offset (one shared "
+                                "input)", source=src)
+            shared_names.append((b, a))
+            continue
+        if ratio == 0:
+            raise UserError(f"{what}: a zero ratio holds {a} fixed; not imported", source=src)
+        if jb < ja:  # a follows the earlier b
+            follower, driver, r, o = a, b, ratio, offset
+        else:  # b follows the earlier a: q_b = (q_a - offset) / ratio
+            follower, driver, r, o = b, a, 1.0 / ratio, -offset / ratio
+        if follower in follows or driver in follows:
+            raise UserError(f"{what}: chained or repeated couplings in one finger are not imported", source=src)
+        follows[follower] = (where[driver][1], r, o)
+    if set(follows) & {n for pair in shared_names for n in pair}:
+        raise UserError("a joint both coupled within its finger and shared with another finger is not imported",
+                        source=src)
+
+    def coordinate(name):  # chain index -> the finger's coordinate (motorised joints before it)
+        k, i = where[name]
+        return [k, sum(1 for j in chains[k][:i] if j.name not in follows)]
+
+    shared = [[coordinate(b), coordinate(a)] for b, a in shared_names]
     tips, radii = [], []
     for c in chains:
         tip = _leaf_tip(c, links, src)
@@ -323,6 +344,10 @@ def hand_dict(tree: Tree, *, palm: str | None = None, normalise: bool = False, u
                        "frame": {"origin": (F[:3, 3] / s).tolist(), "x": F[:3, 0].tolist(), "z": F[:3, 2].tolist()},
                        "axis": _unit(j.axis).tolist(), "range": [float(lo), float(hi)],
                        "torque": float(j.torque), "radius": float(rs[i] / s)})
+            if j.name in follows:
+                k0, r, o = follows[j.name]
+                sf, sd = (s if j.type == "P" else 1.0), (s if c[k0].type == "P" else 1.0)  # lengths scale, angles not
+                js[-1]["follows"] = {"joint": k0, "ratio": r * sd / sf, "offset": o / sf}
         fingers.append({"name": c[-1].child, "tip": (np.asarray(tip) / s).tolist(), "joints": js})
     d = {"kind": "spatial", "name": name or "imported",
          "description": f"imported from {src} (palm {palm!r}; {'metres' if s == 1.0 else f'unit {s:.6g} m'})",
