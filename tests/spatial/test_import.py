@@ -158,7 +158,7 @@ def test_missing_and_malformed(tmp_path):
         _import(nj, "mjcf")
 
 
-def test_mjcf_shared_input_and_tendon(tmp_path):
+def test_mjcf_equality_across_fingers_is_a_shared_input(tmp_path):
     """A joint equality of two fingers' joints (ratio 1) becomes a shared input; within a finger it is refused."""
     body = ("<body name='{n}' pos='{x} 0 0'><joint name='{n}j' axis='0 1 0' range='0 1'/>"
             "<geom type='capsule' fromto='0 0 0 0 0 0.05' size='0.01'/></body>")
@@ -204,3 +204,16 @@ def test_mjcf_coupling_within_a_finger_follows(tmp_path):
             H = B @ np.linalg.inv(chain_frames(f, [qa])[0])
         mine = joint_origins(f, [qa]) @ H[:3, :3].T + H[:3, 3]
         assert np.abs(mine - ref).max() < 1e-9
+
+
+def test_mjcf_actuated_fixed_tendon_refused(tmp_path):
+    body = ("<body name='{n}' pos='{x} 0 0'><joint name='{n}j' axis='0 1 0' range='0 1'/>"
+            "<geom type='capsule' fromto='0 0 0 0 0 0.05' size='0.01'/></body>")
+    xml = ("<mujoco><worldbody><body name='palm'><geom type='box' size='0.05 0.05 0.01'/>"
+           + body.format(n="a", x=0.03) + body.format(n="b", x=-0.03) +
+           "</body></worldbody><tendon><fixed name='t'><joint joint='aj' coef='1'/><joint joint='bj' coef='1'/>"
+           "</fixed></tendon><actuator><position name='m' tendon='t' kp='1'/></actuator></mujoco>")
+    p = tmp_path / "t.xml"
+    p.write_text(xml)
+    with pytest.raises(UserError, match="drives the fixed tendon t over joints aj, bj"):
+        _import(p, "mjcf")
