@@ -30,15 +30,18 @@ def register(subparsers) -> None:
     p = subparsers.add_parser(
         "metric",
         help="manipulability, caging manipulability and the design score H of a hand",
-        description="Score a two-finger hand (docs: The model, The metrics). For each object, over the valid poses of a grid in "
+        description="Score a two-finger hand (docs: The model, The metrics). For each object, at each pose of a grid in "
                     "front of the hand, every hand input (PER_JOINT set points per joint, all combinations) gives a "
                     "generalised force -grad U*. The manipulability radius at a pose is the radius of the largest "
                     "origin-centred ball inside the convex hull of those forces (3-D: x, y and the rotation "
                     "force at the object's rim; 2-D for circles); the caging-manipulability radius scales each force "
-                    "by the cage strength of its displaced hand configuration, s = clip(1 - L_open / diameter, 0, 1), "
-                    "and by default counts it only while the object lies inside the grasp polygon. "
-                    "H_O = sum of caging radii / (U_max * Q) over the Q valid poses; H is the mean of H_O over the "
-                    "objects; M_avg the mean manipulability radius. The scores depend on the pose grid and the "
+                    "by the cage strength of its displaced hand configuration, s = clip(1 - L_open / w, 0, 1) with w the "
+                    "object's smallest width (a circle's diameter, a square's side): the dissertation's gap rule "
+                    "(--containment also requires the object inside the grasp polygon). "
+                    "H_O = sum of caging radii / (U_max * Q) with Q the workspace size, the grid poses whose object "
+                    "clears the palm, the same for every hand (poses the hand cannot reach count 0; "
+                    "--per-valid-pose divides by the hand's own valid poses instead); H is the mean of H_O over the "
+                    "objects; M_avg the mean manipulability radius, normalised the same way. The scores depend on the pose grid and the "
                     "input resolution (sums and means over the grid's poses: a finer grid gives other values), so "
                     "compare hands on the same --nx, --ny, --nbeta and --per-joint; every score is reported with "
                     "its grid. Spatial hands (spatial:NAME, e.g. "
