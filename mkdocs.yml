@@ -30,6 +30,7 @@ nav:
   - Studies:
       - Planar design study: design.md
       - The T42 in metres: t42.md
+      - Reproducing the dissertation: reproduction.md
   - Changelog: changelog.md
 markdown_extensions:
   - admonition
