@@ -32,7 +32,8 @@ def demo_run(tmp_path_factory):
 def test_demo_writes_figures_and_summary(demo_run):
     rc, out, stdout, elapsed = demo_run
     assert rc == 0
-    assert elapsed < 60
+    # No wall-time assertion: the first run compiles the kernels (minutes on a loaded 2-core machine,
+    # 313 s in one clean-clone CI run); speed is measured by benchmarks, not by unit tests.
     summary = json.loads((out / "summary.json").read_text())
     assert json.loads(stdout) == summary  # --json prints the same summary
     assert summary["hand"] == "builtin:t42f" and summary["object"] == "circle:radius=0.15"
