@@ -45,10 +45,11 @@ def best_per_topology(path: str) -> list[str]:
 
 
 def design_from_id(did: str) -> PlanarDesign:
-    topo, p, d, phi = did.split("-")
-    n = topo.count("P")
-    return PlanarDesign.from_params({"topology": topo, "p": float(p[1:]), "d": float(d[1:]),
-                                     "phi": [float(phi[3:])] * n})
+    parts = did.split("-")
+    topo, p, d = parts[:3]
+    phi = [float(v) for v in parts[3][3:].split("_")] if len(parts) > 3 else []
+    phi = [min(v, np.pi / 2) for v in phi]  # ids round pi/2 up to 1.571
+    return PlanarDesign.from_params({"topology": topo, "p": float(p[1:]), "d": float(d[1:]), "phi": phi})
 
 
 def scores(design: PlanarDesign, cfg: dict) -> dict:
