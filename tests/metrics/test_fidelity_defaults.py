@@ -118,3 +118,14 @@ def test_config_refuses_bad_definition_fields(tmp_path, bad):
     p.write_text(yaml.safe_dump(bad))
     with pytest.raises(UserError, match=next(iter(bad))):
         load_planar_config(str(p))
+
+
+def test_the_design_space_figures_state_the_definition():
+    from cagekit.plotting.sweep import passive_definition, planar_definition
+    from cagekit.underactuated.passive import passive_config
+
+    new = planar_definition(PlanarConfig().to_dict())
+    assert "palm-free" in new and "gap rule" in new and "containment" not in new
+    old = planar_definition({})  # a store written before 2026-12 has neither key
+    assert "valid poses" in old and "containment" in old
+    assert "+-p_w)" in passive_definition(passive_config()) and "+-p_w / 2" in passive_definition({})

@@ -62,10 +62,9 @@ def planar_definition(config: dict) -> str:
     """One line stating how a planar sweep's H is normalised and which cage rule it uses (stores written
     before 2026-12 have neither key: per valid pose, with containment)."""
     norm = config.get("normalisation", "per_valid_pose")
-    q = ("Q = the workspace (palm-free grid poses, the same for every design)" if norm == "workspace"
-         else "Q = each design's own valid poses")
-    rule = "gap and containment" if config.get("containment", True) else "the gap rule (smallest width)"
-    return f"H = sum of r_cage / (U_max Q), {q}; cage strength: {rule}"
+    q = "Q = palm-free grid poses, same for every design" if norm == "workspace" else "Q = each design's valid poses"
+    rule = "gap + containment" if config.get("containment", True) else "gap rule (smallest width)"
+    return f"H = sum r_cage / (U_max Q), {q}; cage: {rule}"
 
 
 def passive_definition(config: dict) -> str:
