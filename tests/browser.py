@@ -133,7 +133,9 @@ def check_page(path, chromium: str | None = None, timeout: float = 60.0) -> dict
     if chromium is None:
         raise FileNotFoundError(INSTALL_HINT)
     url = Path(path).resolve().as_uri()
-    with tempfile.TemporaryDirectory(prefix="cagekit-chromium-") as tmp:
+    # Chromium's helper processes can still be writing to the profile when the main process has exited;
+    # a failed clean-up of that temporary folder says nothing about the page (seen once in CI).
+    with tempfile.TemporaryDirectory(prefix="cagekit-chromium-", ignore_cleanup_errors=True) as tmp:
         profile = Path(tmp)
         proc = subprocess.Popen([chromium, *FLAGS, f"--user-data-dir={profile}", "--remote-debugging-port=0",
                                  "about:blank"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
@@ -177,7 +179,7 @@ def screenshot(path, png, chromium: str | None = None, size=(1280, 2400), timeou
     if chromium is None:
         raise FileNotFoundError(INSTALL_HINT)
     png = Path(png).resolve()
-    with tempfile.TemporaryDirectory(prefix="cagekit-chromium-") as tmp:
+    with tempfile.TemporaryDirectory(prefix="cagekit-chromium-", ignore_cleanup_errors=True) as tmp:
         subprocess.run([chromium, *FLAGS, f"--user-data-dir={tmp}", "--hide-scrollbars",
                         f"--window-size={size[0]},{size[1]}", f"--screenshot={png}", Path(path).resolve().as_uri()],
                        check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, timeout=timeout)
