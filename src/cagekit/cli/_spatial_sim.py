@@ -32,6 +32,7 @@ def _floats(text: str, option: str, n: tuple) -> list[float]:
 def run_spatial_export(args) -> int:
     import numpy as np
 
+    from cagekit.cli._mujoco import compiled_note, mujoco_summary
     from cagekit.sim.mjcf import SimParams
     from cagekit.sim.spatial_mjcf import spatial_finger_length, spatial_hand_mjcf
     from cagekit.spatial.handfile import load_spatial_hand
@@ -61,20 +62,11 @@ def run_spatial_export(args) -> int:
             fh.write(xml)
     except OSError as exc:
         raise UserError(f"cannot write the model: {exc.strerror or exc}", source=str(args.out)) from None
-    summary = {"out": str(args.out), "compiled": False}
-    try:
-        import mujoco
-    except ImportError:
-        mujoco = None
-    if mujoco is not None:
-        model = mujoco.MjModel.from_xml_string(xml)
-        summary.update({"compiled": True, "bodies": int(model.nbody), "joints": int(model.njnt),
-                        "actuators": int(model.nu), "geoms": int(model.ngeom)})
+    summary = mujoco_summary(xml, args.out)
     if args.json:
         print(json.dumps(summary))
     else:
-        what = (f"{summary['bodies']} bodies, {summary['joints']} joints, {summary['actuators']} actuators "
-                "(compiled with MuJoCo)") if summary["compiled"] else "not compiled: MuJoCo is not installed"
+        what = compiled_note(summary)
         print(f"wrote {args.out}: {hand.name} (spatial, finger length {spatial_finger_length(hand):.4g}) + "
               f"{solid.spec}, friction {args.friction:g}; {what}")
     return 0

@@ -19,11 +19,12 @@ asymmetric closing that shifts the object sideways.
 
 from __future__ import annotations
 
-import argparse
 import json
 import math
 import time
 from pathlib import Path
+
+from cagekit.cli._args import add_command
 
 HAND = "builtin:t42f"
 OBJECT = "circle:radius=0.15"
@@ -42,8 +43,8 @@ INPUTS = [
 
 
 def register(subparsers) -> None:
-    p = subparsers.add_parser(
-        "demo",
+    p = add_command(
+        subparsers, "demo",
         help=f"the main job: energy maps of {HAND} for a circle at four actuation inputs (figures + JSON)",
         description=f"Compute the energy field of the built-in hand {HAND} (fully actuated, two fingers of two "
                     f"links, T42 proportions) for the object {OBJECT} over a {GRID[0]} x {GRID[1]} grid of "
@@ -53,9 +54,7 @@ def register(subparsers) -> None:
                     "maps on one scale), metric.png (the manipulation metrics of the same field: radius maps and "
                     "the force hulls at the best pose), field.npz and summary.json (per input: set point, where "
                     "the object settles and its energy, valid / held / contact pose counts; the metric scores) "
-                    "into the output folder and prints where they are.",
-        formatter_class=argparse.RawDescriptionHelpFormatter,
-    )
+                    "into the output folder and prints where they are.")
     p.add_argument("--out", default="cagekit-out", metavar="DIR",
                    help="output folder, created if needed (default ./cagekit-out)")
     p.add_argument("--json", action="store_true", help="print summary.json on stdout instead of the file list")

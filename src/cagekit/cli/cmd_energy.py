@@ -16,18 +16,17 @@ reach the object: a pose the fingers do not touch is valid with zero energy.
 
 from __future__ import annotations
 
-import argparse
 import json
 import math
 
-from cagekit.cli._args import HAND_HELP, OBJECT_HELP, SETPOINT_HELP, parse_pose, parse_setpoint_text
+from cagekit.cli._args import SETPOINT_HELP, add_command, add_hand_object, parse_pose, parse_setpoint_text
 
 ENGINES = ("fast", "reference")
 
 
 def register(subparsers) -> None:
-    p = subparsers.add_parser(
-        "energy",
+    p = add_command(
+        subparsers, "energy",
         help="energy and displaced fingers for one object pose and one set point",
         description="Evaluate the energy model once: the hand is commanded to the set points while the object "
                     "is held at POSE; each finger settles in its minimum-energy admissible configuration. Prints "
@@ -35,11 +34,8 @@ def register(subparsers) -> None:
                     "positions. Energies are in torque x joint displacement (normalised units unless the hand "
                     "file is physical).",
         epilog="example: cagekit energy builtin:t42f --object circle:radius=0.15 --pose=0,0.4 "
-               "--setpoint=1.8,0.6,1.8,0.6 --json",
-        formatter_class=argparse.RawDescriptionHelpFormatter,
-    )
-    p.add_argument("hand", metavar="HAND", help=HAND_HELP)
-    p.add_argument("--object", required=True, metavar="SPEC", help=OBJECT_HELP)
+               "--setpoint=1.8,0.6,1.8,0.6 --json")
+    add_hand_object(p)
     p.add_argument("--pose", required=True, metavar="X,Y[,BETA]",
                    help="object pose in the hand frame: position X,Y and optional rotation BETA (rad, default 0); "
                         "write --pose=X,Y when X is negative")

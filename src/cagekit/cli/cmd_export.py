@@ -10,23 +10,18 @@ is installed the model is also compiled as a check.
 
 from __future__ import annotations
 
-import argparse
 import json
 
-from cagekit.cli._args import HAND_HELP, OBJECT_HELP, SETPOINT_HELP
+from cagekit.cli._args import SETPOINT_HELP, add_command, add_hand_object, add_kinds, add_thickness
 
 
 def register(subparsers) -> None:
-    p = subparsers.add_parser(
-        "export",
-        help="export a hand and an object to another tool's format (MuJoCo MJCF)",
-        description="Write a hand and an object in another tool's format. Formats: mjcf (MuJoCo); "
-                    "'cagekit export mjcf --help' describes it.",
-        formatter_class=argparse.RawDescriptionHelpFormatter,
-    )
-    fmts = p.add_subparsers(dest="format", metavar="FORMAT", parser_class=type(p))
-    m = fmts.add_parser(
-        "mjcf",
+    p = add_command(subparsers, "export", help="export a hand and an object to another tool's format (MuJoCo MJCF)",
+                    description="Write a hand and an object in another tool's format. Formats: mjcf (MuJoCo); "
+                                "'cagekit export mjcf --help' describes it.")
+    fmts = add_kinds(p, "format", "FORMAT")
+    m = add_command(
+        fmts, "mjcf",
         help="MuJoCo MJCF: force-limited position servos, planar free object, friction",
         description="Write a MuJoCo model (MJCF XML) of a planar hand and an object. The hand lies in the "
                     "horizontal plane z = 0 with gravity off. Each link is a capsule of diameter THICKNESS "
@@ -36,16 +31,12 @@ def register(subparsers) -> None:
                     "joints: the rack force). The object is a free body in the plane (slide x, slide y, "
                     "hinge z, with the table's viscous drag); friction applies to all its contacts. A "
                     "keyframe 'start' holds the object pose, the open fingers and the servo commands.",
-        epilog="example: cagekit export mjcf builtin:t42f --object circle:radius=0.15 --friction 0.5 --out hand.xml",
-        formatter_class=argparse.RawDescriptionHelpFormatter,
-    )
-    m.add_argument("hand", metavar="HAND", help=HAND_HELP)
-    m.add_argument("--object", required=True, metavar="SPEC", help=OBJECT_HELP)
+        epilog="example: cagekit export mjcf builtin:t42f --object circle:radius=0.15 --friction 0.5 --out hand.xml")
+    add_hand_object(m)
     m.add_argument("--out", required=True, metavar="FILE.xml", help="where to write the MJCF")
     m.add_argument("--friction", type=float, default=0.2, metavar="MU",
                    help="Coulomb friction coefficient of the object's contacts (default 0.2; 0 = frictionless)")
-    m.add_argument("--thickness", type=float, default=0.02, metavar="T",
-                   help="link diameter as a fraction of the finger length (default 0.02)")
+    add_thickness(m)
     m.add_argument("--pose", metavar="X,Y[,BETA]",
                    help="object pose of the keyframe (default: 0, half a finger length out of the palm, 0); "
                         "write --pose=X,Y when X is negative")
@@ -55,18 +46,13 @@ def register(subparsers) -> None:
                    help="print {out, bodies, joints, actuators, geoms, compiled} as JSON on stdout")
     m.set_defaults(func=run_mjcf)
 
-    def _no_format(args) -> int:
-        p.print_help()
-        return 2
-
-    p.set_defaults(func=_no_format)
-
 
 def run_mjcf(args) -> int:
     import math
     from pathlib import Path
 
     from cagekit.cli._args import load_hand_arg, load_object_arg, parse_pose, parse_setpoint_text
+    from cagekit.cli._mujoco import compiled_note, mujoco_summary
     from cagekit.errors import UserError
     from cagekit.sim.mjcf import SimParams, hand_mjcf
     from cagekit.spatial.handfile import is_spatial_ref
@@ -90,23 +76,14 @@ def run_mjcf(args) -> int:
         out.write_text(xml)
     except OSError as exc:
         raise UserError(f"cannot write the model: {exc.strerror or exc}", source=str(out)) from None
-    summary = {"out": str(out), "compiled": False}
     try:
-        import mujoco
-    except ImportError:
-        mujoco = None
-    if mujoco is not None:
-        try:
-            model = mujoco.MjModel.from_xml_string(xml)
-        except ValueError as exc:  # a bug in the writer, not a user error: say so loudly
-            raise RuntimeError(f"MuJoCo rejected the exported model: {exc}") from exc
-        summary.update({"compiled": True, "bodies": int(model.nbody), "joints": int(model.njnt),
-                        "actuators": int(model.nu), "geoms": int(model.ngeom)})
+        summary = mujoco_summary(xml, out)
+    except ValueError as exc:  # a bug in the writer, not a user error: say so loudly
+        raise RuntimeError(f"MuJoCo rejected the exported model: {exc}") from exc
     if args.json:
         print(json.dumps(summary))
     else:
-        what = (f"{summary['bodies']} bodies, {summary['joints']} joints, {summary['actuators']} actuators "
-                f"(compiled with MuJoCo)") if summary["compiled"] else "not compiled: MuJoCo is not installed"
+        what = compiled_note(summary)
         print(f"wrote {out}: {hand.name} + {shape.spec}, friction {args.friction:g}, thickness {args.thickness:g}; "
               f"{what}")
     return 0

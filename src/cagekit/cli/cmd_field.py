@@ -8,17 +8,16 @@ set points.  Displaced configurations are kept so that ``cagekit plot field`` ca
 
 from __future__ import annotations
 
-import argparse
 import json
 import time
 
 from cagekit.cli._checks import check_field_memory, check_out, memory_error
-from cagekit.cli._args import HAND_HELP, OBJECT_HELP
+from cagekit.cli._args import add_command, add_hand_object
 
 
 def register(subparsers) -> None:
-    p = subparsers.add_parser(
-        "field",
+    p = add_command(
+        subparsers, "field",
         help="compute an energy field over a pose grid for a grid of set points and save it (.npz)",
         description="Compute the energy field U*(theta, q) of a hand and an object: for every object pose q of a "
                     "grid in front of the hand (x across the palm, y out of it, and the object's rotation beta "
@@ -26,11 +25,8 @@ def register(subparsers) -> None:
                     "spaced set points on each joint range, all combinations). The field keeps the per-finger "
                     "energies and displaced configurations, the valid-pose mask and the metadata (hand, object, "
                     "grid, inputs, engine, cagekit version). Draw it with 'cagekit plot field'.",
-        epilog="example: cagekit field builtin:t42f --object square:side=0.3 --out field.npz --json",
-        formatter_class=argparse.RawDescriptionHelpFormatter,
-    )
-    p.add_argument("hand", metavar="HAND", help=HAND_HELP)
-    p.add_argument("--object", required=True, metavar="SPEC", help=OBJECT_HELP)
+        epilog="example: cagekit field builtin:t42f --object square:side=0.3 --out field.npz --json")
+    add_hand_object(p)
     p.add_argument("--nx", type=int, default=25, help="positions across the palm (default 25: odd, so that x = 0, "
                    "the axis of a symmetric hand, is a column)")
     p.add_argument("--ny", type=int, default=12, help="positions out of the palm (default 12)")

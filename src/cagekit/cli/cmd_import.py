@@ -14,20 +14,19 @@ back to is a ``cagekit: warning:`` line.  Bad files (missing, malformed, no join
 
 from __future__ import annotations
 
-import argparse
+from cagekit.cli._args import add_command
 
 
 def register(subparsers) -> None:
-    p = subparsers.add_parser(
-        "import", help="import a hand from an MJCF (MuJoCo) or URDF model file into a spatial hand file",
+    p = add_command(
+        subparsers, "import", help="import a hand from an MJCF (MuJoCo) or URDF model file into a spatial hand file",
         description="Import a hand from a MuJoCo (MJCF) or ROS (URDF) model into a spatial hand file: the palm is "
                     "the root body (or --palm), every chain from it to a leaf is a finger, hinge/slide "
                     "(revolute/prismatic) joints keep their axes and ranges, fixed joints are folded, torques come "
                     "from the actuator (effort) limits, capsules from the collision geoms. Mesh files are not "
                     "needed. See docs/import.md for every rule.",
         epilog="examples:\n  cagekit import mjcf right_hand.xml --out allegro_real.yaml\n"
-               "  cagekit import urdf allegro.urdf --out allegro_urdf.yaml --unit 0.1",
-        formatter_class=argparse.RawDescriptionHelpFormatter)
+               "  cagekit import urdf allegro.urdf --out allegro_urdf.yaml --unit 0.1")
     p.add_argument("format", choices=("mjcf", "urdf"), help="the model file's format")
     p.add_argument("file", help="the model file (.xml for MJCF, .urdf)")
     p.add_argument("--out", required=True, metavar="HAND.yaml", help="the spatial hand file to write")

@@ -23,12 +23,12 @@ import argparse
 import json
 import time
 
-from cagekit.cli._args import HAND_HELP, OBJECT_HELP
+from cagekit.cli._args import HAND_HELP, OBJECT_HELP, add_command
 
 
 def register(subparsers) -> None:
-    p = subparsers.add_parser(
-        "metric",
+    p = add_command(
+        subparsers, "metric",
         help="manipulability, caging manipulability and the design score H of a hand",
         description="Score a two-finger hand (docs: The model, The metrics). For each object, at each pose of a grid in "
                     "front of the hand, every hand input (PER_JOINT set points per joint, all combinations) gives a "
@@ -50,9 +50,7 @@ def register(subparsers) -> None:
                     "null), at the resolution --preset sets; the planar grid options do not apply to them.",
         epilog="examples:\n"
                "  cagekit metric builtin:t42f --object circle:radius=0.15 --object square:side=0.3 --json\n"
-               "  cagekit metric spatial:model_b --object cube:side=0.3 --preset fast --json",
-        formatter_class=argparse.RawDescriptionHelpFormatter,
-    )
+               "  cagekit metric spatial:model_b --object cube:side=0.3 --preset fast --json")
     p.add_argument("hand", metavar="HAND", help=HAND_HELP)
     p.add_argument("--object", required=True, action="append", metavar="SPEC",
                    help=OBJECT_HELP + "; repeat for several objects")

@@ -8,21 +8,20 @@ to :data:`PLOTS`; kinds whose module does not exist yet are skipped.
 
 from __future__ import annotations
 
-import argparse
 import importlib
+
+from cagekit.cli._args import add_command, add_kinds
 
 PLOTS = ["field", "metric", "cage", "design", "sweep", "plan", "graph", "validate", "underactuated", "spatial"]
 
 
 def register(subparsers) -> None:
-    p = subparsers.add_parser(
-        "plot",
+    p = add_command(
+        subparsers, "plot",
         help="draw figures (PNG): energy fields, metrics, ...",
         description="Draw a figure as an image file (PNG, or any format matplotlib writes, from the --out "
-                    "suffix). Choose the kind of figure; 'cagekit plot KIND --help' describes each.",
-        formatter_class=argparse.RawDescriptionHelpFormatter,
-    )
-    kinds = p.add_subparsers(dest="plot_kind", metavar="KIND", parser_class=type(p))
+                    "suffix). Choose the kind of figure; 'cagekit plot KIND --help' describes each.")
+    kinds = add_kinds(p, "plot_kind", "KIND")
     names = []
     for name in PLOTS:
         try:
@@ -34,9 +33,3 @@ def register(subparsers) -> None:
         mod.register(kinds)
         names.append(name)
     p.epilog = "available kinds: " + (", ".join(names) if names else "(none)")
-
-    def _no_kind(args) -> int:
-        p.print_help()
-        return 2
-
-    p.set_defaults(func=_no_kind)

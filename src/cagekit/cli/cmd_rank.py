@@ -11,33 +11,30 @@ prints one JSON object ``{"elapsed_s": <float>, "preset": <str>, "hands": [{"nam
 
 from __future__ import annotations
 
-import argparse
 import json
 import time
 
+from cagekit.cli._args import add_command, add_kinds
+
 
 def register(subparsers) -> None:
-    p = subparsers.add_parser(
-        "rank",
+    p = add_command(
+        subparsers, "rank",
         help="rank hands by a design score (spatial: the 6-D manipulability M_avg)",
         description="Rank hands by a design score. 'cagekit rank spatial' computes, for each spatial hand, the "
                     "6-D energy field of cubes over a workspace grid centred on the palm and raised half a cube "
                     "side, the 6-D gradient (force and torque) vectors of every hand input, and M_avg, the mean "
-                    "radius of the largest origin-centred ball inside their convex hull.",
-        formatter_class=argparse.RawDescriptionHelpFormatter,
-    )
-    kinds = p.add_subparsers(dest="rank_kind", metavar="KIND", parser_class=type(p))
-    s = kinds.add_parser(
-        "spatial",
+                    "radius of the largest origin-centred ball inside their convex hull.")
+    kinds = add_kinds(p, "rank_kind", "KIND")
+    s = add_command(
+        kinds, "spatial",
         help="rank spatial hands (the library of the documentation (The model, Spatial hands) by default) by M_avg",
         description="Rank spatial hands by M_avg, the mean 6-D manipulability radius over the workspace and the "
                     "objects (cagekit.spatial.metric). Presets set the resolution (workspace positions and orientations, "
                     "inputs per joint, joint grids): test (seconds), fast (minutes for the library), standard (the "
                     "default and the benchmark), fine (finer workspace and joint grids).",
         epilog="examples:\n  cagekit rank spatial --json\n  cagekit rank spatial --hands t42f model_qf allegro "
-               "--object cube:side=0.3 --json",
-        formatter_class=argparse.RawDescriptionHelpFormatter,
-    )
+               "--object cube:side=0.3 --json")
     s.add_argument("--hands", nargs="+", metavar="HAND",
                    help="built-in spatial hand names (t42f or spatial:t42f), spatial hand files, or model files "
                         "mjcf:FILE.xml / urdf:FILE.urdf (imported, normalised to a unit finger length; see "
@@ -59,12 +56,6 @@ def register(subparsers) -> None:
     s.add_argument("--figure", metavar="FIG.png", help="also draw the ranking chart")
     s.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
     s.set_defaults(func=run_spatial)
-
-    def _no_kind(args) -> int:
-        p.print_help()
-        return 2
-
-    p.set_defaults(func=_no_kind)
 
 
 def _hand_refs(names):

@@ -5,13 +5,15 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+from cagekit.cli._args import add_command
+
 
 def register(sub) -> None:
-    p = sub.add_parser("report", help="collect sweep results into a Markdown and HTML report with figures",
-                       description="Write DIR/report.md with the design-space figures and summaries of the "
-                                   "given sweep databases, DIR/report.html (the same report as one self-contained "
-                                   "page: figures embedded, tables, and the run's configuration) and "
-                                   "DIR/summary.json for scripts.")
+    p = add_command(sub, "report", help="collect sweep results into a Markdown and HTML report with figures",
+                    description="Write DIR/report.md with the design-space figures and summaries of the "
+                                "given sweep databases, DIR/report.html (the same report as one self-contained "
+                                "page: figures embedded, tables, and the run's configuration) and "
+                                "DIR/summary.json for scripts.", raw=False)
     p.add_argument("--planar", default=None, metavar="DB", help="SQLite results of `cagekit sweep planar`")
     p.add_argument("--passive", default=None, metavar="DB", help="SQLite results of `cagekit sweep passive`")
     p.add_argument("--spatial", default=None, metavar="RANK.json",

@@ -3,46 +3,22 @@ and their stores as CSV."""
 
 from __future__ import annotations
 
-import argparse
 import json
 
-
-def _common(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--out", required=True, help="SQLite results file (written as designs complete)")
-    p.add_argument("--workers", type=int, default=None, help="local worker processes (default: CPU count)")
-    p.add_argument("--scheduler", default=None, metavar="ADDRESS",
-                   help="run on the Dask distributed cluster at ADDRESS (e.g. tcp://10.0.0.5:8786)")
-    p.add_argument("--resume", action="store_true", help="continue the sweep stored in --out, skipping done designs")
-    p.add_argument("--limit", type=int, default=None, help="stop after this many new designs")
-    p.add_argument("--batch-size", type=int, help="designs per task")
-    p.add_argument("--json", action="store_true", help="print a JSON summary on stdout")
-    p.add_argument("--no-progress", action="store_true", help="no progress bar")
-
-
-def check_run_args(args) -> None:
-    """UserError for run options that cannot work (checked before any work): --out, --workers, --batch-size,
-    --limit."""
-    from cagekit.cli._args import check_output_path, positive_int
-
-    check_output_path(args.out, "--out")
-    if args.workers is not None:
-        positive_int("--workers", args.workers, 1)
-    if args.batch_size is not None:
-        positive_int("--batch-size", args.batch_size, 1)
-    if args.limit is not None:
-        positive_int("--limit", args.limit, 0)
+from cagekit.cli._args import add_command, add_kinds
+from cagekit.cli._sweep_options import add_run_options, check_run_args
 
 
 def register(sub) -> None:
-    p = sub.add_parser("sweep", help="design-space sweeps (planar topologies, passive caging)",
-                       description="Resumable design sweeps; results go to SQLite as they complete.")
-    s = p.add_subparsers(dest="sweep_kind", metavar="KIND")
-    pl = s.add_parser("planar", help="planar two-finger topologies scored with the caging manipulability H",
-                      description="Sweep the symmetric planar hand designs of the documentation (Planar design study) (14 topologies, "
-                                  "p, d, phi) and score each with H over 5 circles and 5 squares (the screening, "
-                                  "4 set points per joint); then re-score the 3 best designs of each topology with "
-                                  "finer inputs (the refinement stage: 25 / 13 / 7 set points per joint for fingers "
-                                  "of 1 / 2 / 3 joints), which ranks the topologies and picks the best design.")
+    p = add_command(sub, "sweep", help="design-space sweeps (planar topologies, passive caging)",
+                    description="Resumable design sweeps; results go to SQLite as they complete.", raw=False)
+    s = add_kinds(p, "sweep_kind", "KIND")
+    pl = add_command(s, "planar", help="planar two-finger topologies scored with the caging manipulability H",
+                     description="Sweep the symmetric planar hand designs of the documentation (Planar design study) (14 topologies, "
+                                 "p, d, phi) and score each with H over 5 circles and 5 squares (the screening, "
+                                 "4 set points per joint); then re-score the 3 best designs of each topology with "
+                                 "finer inputs (the refinement stage: 25 / 13 / 7 set points per joint for fingers "
+                                 "of 1 / 2 / 3 joints), which ranks the topologies and picks the best design.", raw=False)
     pl.add_argument("--topologies", default=None, help="comma-separated subset, e.g. RR,RRR,PRR (default all 14)")
     pl.add_argument("--config", default=None, metavar="FILE.yaml",
                     help="YAML file overriding study settings; accepted keys (all optional): topologies (list, "
@@ -67,22 +43,21 @@ def register(sub) -> None:
     pl.add_argument("--containment", action="store_true",
                     help="also require the object inside the grasp polygon for a non-zero cage strength "
                          "(default: the dissertation's gap rule alone)")
-    _common(pl)
+    add_run_options(pl)
     pl.set_defaults(func=run_planar, batch_size=2)
     from cagekit.cli import cmd_sweep_passive
 
-    cmd_sweep_passive.register(s, _common)
-    ex = s.add_parser("export", help="write a sweep's designs and scores as CSV (one row per design)",
-                      description="Write the designs of a sweep store (any kind) as CSV: id, score, the "
-                                  "design parameters and the per-design values (lists space-separated, "
-                                  "undefined values empty, floats exact).",
-                      epilog="example: cagekit sweep export planar.sqlite --out planar.csv")
+    cmd_sweep_passive.register(s)
+    ex = add_command(s, "export", help="write a sweep's designs and scores as CSV (one row per design)",
+                     description="Write the designs of a sweep store (any kind) as CSV: id, score, the "
+                                 "design parameters and the per-design values (lists space-separated, "
+                                 "undefined values empty, floats exact).",
+                     epilog="example: cagekit sweep export planar.sqlite --out planar.csv", raw=False)
     ex.add_argument("store", help="SQLite results file of a sweep")
     ex.add_argument("--out", required=True, help="CSV file to write")
     ex.add_argument("--refine", action="store_true", help="write the planar refinement stage instead of the screening")
     ex.add_argument("--json", action="store_true", help="print {\"rows\": N, \"out\": PATH} on stdout")
     ex.set_defaults(func=run_export)
-    p.set_defaults(func=lambda a: (p.print_help(), 2)[1])
 
 
 def _bests(rows: list[dict]) -> tuple[dict, dict | None]:

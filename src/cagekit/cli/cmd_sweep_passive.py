@@ -4,18 +4,21 @@ from __future__ import annotations
 
 import json
 
+from cagekit.cli._args import add_command
+from cagekit.cli._sweep_options import add_run_options, check_run_args
 
-def register(sub, common) -> None:
-    p = sub.add_parser("passive", help="under-actuated passive-caging sweep (40,000 tendon-hand designs)",
-                       description="Score every design of the dissertation's passive-caging table (docs: The model, Under-actuated fingers and passive caging) by its total cage score c_T: how many "
-                                   "starting positions simply closing the hand cages each of 10 circles, and "
-                                   "how tightly.")
+
+def register(sub) -> None:
+    p = add_command(sub, "passive", help="under-actuated passive-caging sweep (40,000 tendon-hand designs)",
+                    description="Score every design of the dissertation's passive-caging table (docs: The model, Under-actuated fingers and passive caging) by its total cage score c_T: how many "
+                                "starting positions simply closing the hand cages each of 10 circles, and "
+                                "how tightly.", raw=False)
     p.add_argument("--config", default=None, help="YAML overriding the design table (r_p, r_d, k_p, k_d, l_p, "
                                                   "p_w: lists), the object radii (radii: list) or the reading "
                                                   "of p_w (palm: half, the default: the palm centre to each "
                                                   "finger base, bases at +-p_w; full: the whole palm, bases at "
                                                   "+-p_w / 2, the definition before 2026-12)")
-    common(p)
+    add_run_options(p)
     p.set_defaults(func=run, batch_size=250)
 
 
@@ -26,7 +29,6 @@ def run(args) -> int:
         score_passive_batch
     from cagekit.design.store import read_store
     from cagekit.design.sweep import run_sweep
-    from cagekit.cli.cmd_sweep import check_run_args
 
     check_run_args(args)
     t0 = time.perf_counter()

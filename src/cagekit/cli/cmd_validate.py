@@ -19,15 +19,14 @@ local minimum is distinct (``distinct`` of them); ``null`` when there are none. 
 
 from __future__ import annotations
 
-import argparse
 import json
 
-from cagekit.cli._args import HAND_HELP, OBJECT_HELP
+from cagekit.cli._args import add_command, add_hand_object, add_thickness
 
 
 def register(subparsers) -> None:
-    p = subparsers.add_parser(
-        "validate",
+    p = add_command(
+        subparsers, "validate",
         help="physics validation: where objects settle in MuJoCo against the energy model, across friction",
         description="Settling experiments in MuJoCo (the 'sim' extra). For random actuation inputs and random "
                     "valid start poses where the commanded fingers touch the object, the object is placed, the "
@@ -39,11 +38,8 @@ def register(subparsers) -> None:
                     "coefficient. Distances are in finger lengths, in (x, y, rho * beta) for non-circular "
                     "objects (rho: the object's radius).",
         epilog="example: cagekit validate builtin:t42f --object circle:radius=0.15 --friction 0,0.2,0.5,1.0 "
-               "--trials 40 --seed 1 --out validate.json --json",
-        formatter_class=argparse.RawDescriptionHelpFormatter,
-    )
-    p.add_argument("hand", metavar="HAND", help=HAND_HELP)
-    p.add_argument("--object", required=True, metavar="SPEC", help=OBJECT_HELP)
+               "--trials 40 --seed 1 --out validate.json --json")
+    add_hand_object(p)
     p.add_argument("--friction", default="0,0.2,0.5,1.0", metavar="MU1,MU2,...",
                    help="friction coefficients to test (default 0,0.2,0.5,1.0)")
     p.add_argument("--trials", type=int, default=20, metavar="N", help="trials per friction (default 20)")
@@ -51,8 +47,7 @@ def register(subparsers) -> None:
     p.add_argument("--protocol", choices=("held", "free"), default="held",
                    help="held (default): the object is held while the fingers close, then released; free: the "
                         "fingers sweep in (servo commands ramped over 1 s) and push the free object")
-    p.add_argument("--thickness", type=float, default=0.02, metavar="T",
-                   help="link diameter as a fraction of the finger length (default 0.02)")
+    add_thickness(p)
     p.add_argument("--max-time", type=float, default=8.0, metavar="S",
                    help="simulated seconds after release before giving up on rest (default 8)")
     p.add_argument("--out", metavar="RESULTS.json",

@@ -12,16 +12,15 @@ Two sources:
 
 from __future__ import annotations
 
-import argparse
 import json
 import sys
 
-from cagekit.cli._args import HAND_HELP, OBJECT_HELP, SETPOINT_HELP, parse_pose, parse_setpoint_text
+from cagekit.cli._args import HAND_HELP, OBJECT_HELP, SETPOINT_HELP, add_command, parse_pose, parse_setpoint_text
 
 
 def register(subparsers) -> None:
-    p = subparsers.add_parser(
-        "field",
+    p = add_command(
+        subparsers, "field",
         help="energy contours, gradient arrows, commanded and displaced fingers and the object",
         description="Draw the energy field of one hand input over the object positions x-y at one orientation: "
                     "filled contours of U* on the valid poses, arrows of the generalised force -grad U* (x and y "
@@ -33,9 +32,7 @@ def register(subparsers) -> None:
                "  cagekit field builtin:t42f --object circle:radius=0.15 --out field.npz\n"
                "  cagekit plot field field.npz --input 5555 --out fig.png\n"
                "  cagekit plot field builtin:t42f --object circle:radius=0.15 --setpoint=1.4,0.7,1.4,0.7 "
-               "--out fig.png",
-        formatter_class=argparse.RawDescriptionHelpFormatter,
-    )
+               "--out fig.png")
     p.add_argument("source", metavar="FIELD.npz|HAND",
                    help="a field file written by 'cagekit field', or, with --object, " + HAND_HELP)
     p.add_argument("--object", metavar="SPEC", help="compute the field on the fly for this object: " + OBJECT_HELP)

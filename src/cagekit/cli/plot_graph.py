@@ -7,27 +7,26 @@ shortest-path distance (in edges) to the nodes it can reach.
 
 from __future__ import annotations
 
-import argparse
 import json
+
+from cagekit.cli._args import add_command
 
 
 def register(subparsers) -> None:
-    from cagekit.cli.cmd_plan import _edges_options
+    from cagekit.cli._plan_options import edges_options
 
-    p = subparsers.add_parser(
-        "graph",
+    p = add_command(
+        subparsers, "graph",
         help="a library's graph: node degree, largest components, summed distances",
         description="Draw the graph of a planning library (settle edges by default, --edges gradient for the "
                     "dissertation's energy-gradient graph): the nodes shaded by degree (distinct "
                     "neighbours joined by an edge either way), the three largest strongly connected components "
                     "outlined, and the summed shortest-path distance of every node to the nodes it can reach.",
-        epilog="example: cagekit plot graph lib.npz --out graph.png",
-        formatter_class=argparse.RawDescriptionHelpFormatter,
-    )
+        epilog="example: cagekit plot graph lib.npz --out graph.png")
     p.add_argument("library", metavar="LIB.npz", help="a library written by 'cagekit plan library'")
     p.add_argument("--min-force", type=float, metavar="F", help="force threshold of the graph (default: see "
                    "'cagekit plan graph')")
-    _edges_options(p)
+    edges_options(p)
     p.add_argument("--out", required=True, metavar="FIG.png", help="where to write the figure")
     p.add_argument("--dpi", type=int, default=120, help="resolution (default 120)")
     p.add_argument("--json", action="store_true", help="print what was drawn as JSON on stdout")
@@ -35,7 +34,7 @@ def register(subparsers) -> None:
 
 
 def run(args) -> int:
-    from cagekit.cli.cmd_plan import _graph, load_library_arg
+    from cagekit.cli._plan_options import graph_for, load_library_arg
     from cagekit.cli.plot_field import check_figure_path
     from cagekit.cli._figures import check_dpi, save_figure
     from cagekit.plotting.planning import GRAPH_FIGSIZE, graph_figure
@@ -43,7 +42,7 @@ def run(args) -> int:
     check_dpi(args.dpi, GRAPH_FIGSIZE)
     check_figure_path(args.out)
     field = load_library_arg(args.library)
-    fig, info = graph_figure(field, _graph(field, args), dpi=args.dpi)
+    fig, info = graph_figure(field, graph_for(field, args), dpi=args.dpi)
     save_figure(fig, args.out)
     if args.json:
         print(json.dumps({"out": str(args.out), **info}))

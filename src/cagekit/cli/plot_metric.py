@@ -14,12 +14,12 @@ from __future__ import annotations
 import argparse
 import json
 
-from cagekit.cli._args import HAND_HELP, OBJECT_HELP, parse_pose
+from cagekit.cli._args import HAND_HELP, OBJECT_HELP, add_command, parse_pose
 
 
 def register(subparsers) -> None:
-    p = subparsers.add_parser(
-        "metric",
+    p = add_command(
+        subparsers, "metric",
         help="maps of the (caging-)manipulability radius and the force hulls at one pose",
         description="Draw the manipulation metrics of a two-finger hand for one object: maps over the workspace "
                     "of the manipulability radius r and the caging-manipulability radius r_cage (for non-circular "
@@ -29,9 +29,7 @@ def register(subparsers) -> None:
         epilog="examples:\n"
                "  cagekit plot metric builtin:t42f --object square:side=0.3 --out metric.png\n"
                "  cagekit field builtin:t42f --object square:side=0.3 --out field.npz\n"
-               "  cagekit plot metric field.npz --out metric.png",
-        formatter_class=argparse.RawDescriptionHelpFormatter,
-    )
+               "  cagekit plot metric field.npz --out metric.png")
     p.add_argument("hand", metavar="HAND|FIELD.npz",
                    help=HAND_HELP + " (with --object), or a field file written by 'cagekit field' (its hand, object, "
                         "grid and set points; --object and the grid options do not apply)")

@@ -9,15 +9,16 @@ the goal, step by step.  Start and goal default to a random pair of nodes with a
 
 from __future__ import annotations
 
-import argparse
 import json
+
+from cagekit.cli._args import add_command
 
 
 def register(subparsers) -> None:
-    from cagekit.cli.cmd_plan import _run_options
+    from cagekit.cli._plan_options import run_options
 
-    p = subparsers.add_parser(
-        "plan",
+    p = add_command(
+        subparsers, "plan",
         help="a closed-loop trajectory: planned path, re-plans, chosen forces against desired directions",
         description="Run one closed-loop trial on a planning library and draw it: the first plan (thick), the "
                     "re-plans, the waypoints, the object's true path, and at each step the desired direction "
@@ -25,16 +26,14 @@ def register(subparsers) -> None:
                     "distance to the goal per step.",
         epilog="examples:\n"
                "  cagekit plot plan lib.npz --out plan.png\n"
-               "  cagekit plot plan lib.npz --start=-0.3,0.5 --goal 0.3,0.7 --step-length 0.04 --out plan.png",
-        formatter_class=argparse.RawDescriptionHelpFormatter,
-    )
+               "  cagekit plot plan lib.npz --start=-0.3,0.5 --goal 0.3,0.7 --step-length 0.04 --out plan.png")
     p.add_argument("library", metavar="LIB.npz", help="a library written by 'cagekit plan library'")
     p.add_argument("--start", metavar="X,Y", help="start position (default: a random node, see --seed); write "
                    "--start=X,Y when X is negative")
     p.add_argument("--goal", metavar="X,Y", help="goal position (default: a random node with a path from the start); "
                    "write --goal=X,Y when X is negative")
     p.add_argument("--map", type=int, metavar="I", help="draw input I's energy map underneath (default: none)")
-    _run_options(p, goals=False)
+    run_options(p, goals=False)
     p.add_argument("--out", required=True, metavar="FIG.png", help="where to write the figure")
     p.add_argument("--dpi", type=int, default=120, help="resolution (default 120)")
     p.add_argument("--json", action="store_true", help="print the trial as JSON on stdout")
@@ -63,7 +62,7 @@ def run(args) -> int:
     import numpy as np
 
     from cagekit.cli._args import parse_floats
-    from cagekit.cli.cmd_plan import _check_run_args, _graph, load_library_arg
+    from cagekit.cli._plan_options import check_run_args, graph_for, load_library_arg
     from cagekit.cli.plot_field import check_figure_path
     from cagekit.errors import UserError
     from cagekit.planning.loop import default_eta, run_closed_loop
@@ -75,11 +74,11 @@ def run(args) -> int:
     check_dpi(args.dpi, PLAN_FIGSIZE)
     check_figure_path(args.out)
     field = load_library_arg(args.library)
-    opts = _check_run_args(args, field)
+    opts = check_run_args(args, field)
     if args.map is not None and not 0 <= args.map < field.n_inputs:
         raise UserError(f"must be an input index from 0 to {field.n_inputs - 1}, got {args.map}", source="--map")
     eta = default_eta(field) if args.eta is None else args.eta
-    planner = Planner(field, _graph(field, args), m=args.m, eta=eta, budget=args.budget)
+    planner = Planner(field, graph_for(field, args), m=args.m, eta=eta, budget=args.budget)
     start, goal = _pick_pair(planner, args.seed, eta)
     if args.start is not None:
         start = np.array(parse_floats(args.start, "--start", counts=(2,)))

@@ -12,8 +12,9 @@ Views:
 
 from __future__ import annotations
 
-import argparse
 import json
+
+from cagekit.cli._args import add_command
 
 
 #: Figure sizes (inches) of the views, for the --dpi bound (the slices of a 3-height workspace).
@@ -21,8 +22,8 @@ FIGSIZES = {"hand": (10.4, 5.2), "slices": (14.0, 3.6), "ranking": (12.0, 4.6)}
 
 
 def register(subparsers) -> None:
-    p = subparsers.add_parser(
-        "spatial",
+    p = add_command(
+        subparsers, "spatial",
         help="spatial hands: 3-D hand and cube view, 6-D energy slices, the M_avg ranking chart",
         description="Figures of spatial hands. VIEW is 'hand' (3-D view of a hand and an object: commanded fingers "
                     "dashed, displaced fingers solid), 'slices' (energy slices through the 6-D field of one input) "
@@ -30,9 +31,7 @@ def register(subparsers) -> None:
         epilog="examples:\n"
                "  cagekit plot spatial hand allegro --object cube:side=0.3 --pose 0.1,0,0.35,0,0,0.4 --out hand.png\n"
                "  cagekit plot spatial slices model_qf --out slices.png\n"
-               "  cagekit rank spatial --json > rank.json && cagekit plot spatial ranking rank.json --out rank.png",
-        formatter_class=argparse.RawDescriptionHelpFormatter,
-    )
+               "  cagekit rank spatial --json > rank.json && cagekit plot spatial ranking rank.json --out rank.png")
     p.add_argument("view", choices=("hand", "slices", "ranking"))
     p.add_argument("source", metavar="HAND|RANK.json",
                    help="a spatial hand (built-in name such as allegro, spatial:NAME or a file), or for 'ranking' "

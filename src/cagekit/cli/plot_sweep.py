@@ -2,13 +2,15 @@
 
 from __future__ import annotations
 
+from cagekit.cli._args import add_command
+
 
 def register(sub) -> None:
-    p = sub.add_parser("sweep", help="design-space panels of a sweep's SQLite results",
-                       description="Planar sweeps: per topology, H over (p, d) with phi sub-cells, the "
-                                   "no-caging analogue beside it and the best hand drawn. Passive sweeps: the "
-                                   "dissertation's grid of panels (rows palm width, columns pulley ratio, each "
-                                   "panel proximal length against stiffness ratio).")
+    p = add_command(sub, "sweep", help="design-space panels of a sweep's SQLite results",
+                    description="Planar sweeps: per topology, H over (p, d) with phi sub-cells, the "
+                                "no-caging analogue beside it and the best hand drawn. Passive sweeps: the "
+                                "dissertation's grid of panels (rows palm width, columns pulley ratio, each "
+                                "panel proximal length against stiffness ratio).", raw=False)
     p.add_argument("results", help="SQLite file written by cagekit sweep")
     p.add_argument("--out", default="sweep.png", help="output image (default sweep.png)")
     p.set_defaults(func=run)

@@ -2,15 +2,17 @@
 
 from __future__ import annotations
 
+from cagekit.cli._args import add_command
+
 
 def register(sub) -> None:
-    p = sub.add_parser("underactuated", help="tendon hands: free-swing closing, closing study, cage space",
-                       description="Figures of under-actuated tendon hands. 'swing': finger poses along the "
-                                   "free-swing path of HAND (default builtin:t42) or of the best design of a "
-                                   "passive sweep (--results). 'study': the dissertation's case study, a tendon "
-                                   "finger closing on a circle against a static thumb (builtin:t42b), energy "
-                                   "maps at several tendon inputs. 'cage': the caging configurations and the "
-                                   "caged object-contact space for a circle of --radius.")
+    p = add_command(sub, "underactuated", help="tendon hands: free-swing closing, closing study, cage space",
+                    description="Figures of under-actuated tendon hands. 'swing': finger poses along the "
+                                "free-swing path of HAND (default builtin:t42) or of the best design of a "
+                                "passive sweep (--results). 'study': the dissertation's case study, a tendon "
+                                "finger closing on a circle against a static thumb (builtin:t42b), energy "
+                                "maps at several tendon inputs. 'cage': the caging configurations and the "
+                                "caged object-contact space for a circle of --radius.", raw=False)
     p.add_argument("what", choices=["swing", "study", "cage"])
     p.add_argument("hand", nargs="?", default=None, help="hand file or builtin:NAME (default builtin:t42; "
                                                          "builtin:t42b for 'study')")

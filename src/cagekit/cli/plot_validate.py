@@ -14,12 +14,12 @@ Three kinds (``--kind``), from the files written by ``cagekit validate --out``:
 
 from __future__ import annotations
 
-import argparse
+from cagekit.cli._args import add_command
 
 
 def register(subparsers) -> None:
-    p = subparsers.add_parser(
-        "validate",
+    p = add_command(
+        subparsers, "validate",
         help="physics validation figures: agreement against friction, trajectories, rendered frames",
         description="Figures of 'cagekit validate --out RESULTS.json': agreement (settle error, direction cosine "
                     "and ejections against friction; several files overlaid), trajectories (MuJoCo object "
@@ -30,9 +30,7 @@ def register(subparsers) -> None:
                "  cagekit plot validate circle.json square.json --out agreement.png\n"
                "  cagekit plot validate circle.json --kind trajectories --trial 0,3 --out traj.png\n"
                "  MUJOCO_GL=egl cagekit plot validate circle.json --kind frame --trial 3 --friction 0.5 "
-               "--out frame.png",
-        formatter_class=argparse.RawDescriptionHelpFormatter,
-    )
+               "--out frame.png")
     p.add_argument("results", nargs="+", metavar="RESULTS.json", help="files written by 'cagekit validate --out'")
     p.add_argument("--kind", choices=("agreement", "trajectories", "frame"), default="agreement",
                    help="which figure (default agreement)")
