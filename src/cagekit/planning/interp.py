@@ -20,20 +20,40 @@ REST, BOUNDARY, UNDEFINED, MAX_STEPS, TRAVEL = 0, 1, 2, 3, 4
 
 
 @nb.njit(cache=True)
-def _cell(c, v):
-    n = c.shape[0]
-    if v <= c[0]:
-        return 0, 0.0
-    if v >= c[n - 1]:
-        return n - 2, 1.0
-    lo, hi = 0, n - 1
+def _bracket(c, v):
+    """Index lo with c[lo] <= v < c[lo + 1], for c[0] < v < c[-1] (binary search; c increasing)."""
+    lo, hi = 0, c.shape[0] - 1
     while hi - lo > 1:
         mid = (lo + hi) // 2
         if c[mid] <= v:
             lo = mid
         else:
             hi = mid
+    return lo
+
+
+@nb.njit(cache=True)
+def _cell(c, v):
+    """Grid cell of ``v`` on axis ``c`` and the fraction across it: (lo, t), clamped to the axis."""
+    n = c.shape[0]
+    if v <= c[0]:
+        return 0, 0.0
+    if v >= c[n - 1]:
+        return n - 2, 1.0
+    lo = _bracket(c, v)
     return lo, (v - c[lo]) / (c[lo + 1] - c[lo])
+
+
+@nb.njit(cache=True)
+def _nearest(c, v):
+    """Index of the coordinate of axis ``c`` nearest to ``v`` (the lower one on a tie)."""
+    n = c.shape[0]
+    if v <= c[0]:
+        return 0
+    if v >= c[n - 1]:
+        return n - 1
+    lo = _bracket(c, v)
+    return lo if v - c[lo] <= c[lo + 1] - v else lo + 1
 
 
 @nb.njit(cache=True)

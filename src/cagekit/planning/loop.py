@@ -41,7 +41,8 @@ import numpy as np
 
 from cagekit.energy.field import EnergyField
 from cagekit.planning.graph import DEFAULT_EDGES, build_graph
-from cagekit.planning.planner import DEFAULT_M, Planner, PlanStep, default_eta
+from cagekit.planning.planner import DEFAULT_M, Planner, default_eta
+from cagekit.planning.step import PlanStep
 
 __all__ = ["StepRecord", "Trial", "Experiment", "run_closed_loop", "run_trials", "default_eta",
            "DEFAULT_MAX_ITER"]

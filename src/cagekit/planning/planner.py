@@ -63,15 +63,15 @@ spend the whole budget without finding a plan.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
-
-import numba as nb
 import numpy as np
 from scipy.spatial import cKDTree
 
 from cagekit.energy.field import EnergyField
+from cagekit.planning.bfs import bfs_first_goal, bfs_path, reverse_bfs, trace_path
 from cagekit.planning.graph import EnergyGraph, build_graph
-from cagekit.planning.interp import REST, TRAVEL, _descend, descent_steps, interp_vectors
+from cagekit.planning.interp import descent_steps, interp_vectors
+from cagekit.planning.settle import node_at, rollout, settle_search
+from cagekit.planning.step import PlanStep
 
 __all__ = ["Planner", "PlanStep", "bfs_path", "select_input", "default_eta", "DEFAULT_M", "DEFAULT_BUDGET"]
 
@@ -91,70 +91,6 @@ def default_eta(field: EnergyField) -> float:
     (the resolution at which the graph can tell positions apart)."""
     g = field.grid
     return float(max(np.max(np.diff(g.x)), np.max(np.diff(g.y))))
-
-
-@nb.njit(cache=True)
-def _bfs(indptr, indices, start, goals, parent, queue):
-    """BFS from ``start``; returns the position in ``goals`` of the first goal (in goal order) that
-    is reachable, or -1.  ``parent`` (N,) is filled (-2 = unvisited, -1 = the start)."""
-    n = indptr.shape[0] - 1
-    for v in range(n):
-        parent[v] = -2
-    parent[start] = -1
-    head = 0
-    tail = 1
-    queue[0] = start
-    first = goals[0]
-    while head < tail:
-        u = queue[head]
-        head += 1
-        if u == first:
-            return 0  # the preferred goal candidate: no need to search further
-        for k in range(indptr[u], indptr[u + 1]):
-            v = indices[k]
-            if parent[v] == -2:
-                parent[v] = u
-                queue[tail] = v
-                tail += 1
-    for g in range(goals.shape[0]):
-        if parent[goals[g]] != -2:
-            return g
-    return -1
-
-
-def bfs_path(adjacency, start: int, goals) -> tuple[np.ndarray | None, int]:
-    """Shortest path (fewest edges) from ``start`` to the first reachable node of ``goals``.
-
-    Parameters
-    ----------
-    adjacency : scipy.sparse.csr_matrix (N, N)
-    start : int
-    goals : sequence of int
-        Goal candidates in order of preference.
-
-    Returns
-    -------
-    path : (L,) int or None
-        Node ids from ``start`` to the goal (``[start]`` when the start is a goal candidate).
-    goal_rank : int
-        Position of the reached goal in ``goals`` (-1 when none is reachable).
-    """
-    goals = np.asarray(goals, dtype=np.int64)
-    n = adjacency.shape[0]
-    parent = np.empty(n, dtype=np.int64)
-    queue = np.empty(n, dtype=np.int64)
-    r = _bfs(adjacency.indptr.astype(np.int64), adjacency.indices.astype(np.int64), int(start), goals, parent, queue)
-    if r < 0:
-        return None, -1
-    return _trace(parent, int(goals[r])), r
-
-
-def _trace(parent: np.ndarray, v: int) -> np.ndarray:
-    out = [v]
-    while parent[v] >= 0:
-        v = int(parent[v])
-        out.append(v)
-    return np.array(out[::-1], dtype=np.int64)
 
 
 def select_input(forces: np.ndarray, direction, min_force: float) -> tuple[int, float]:
@@ -188,296 +124,6 @@ def select_input(forces: np.ndarray, direction, min_force: float) -> tuple[int, 
     cos[ok] = (f[ok] @ d) / (mag[ok] * dn)
     i = int(np.argmax(cos))
     return i, float(math.acos(min(1.0, max(-1.0, cos[i]))))
-
-
-# --- the settle-graph search (Numba) ---------------------------------------------------------------
-
-
-@nb.njit(cache=True)
-def _reverse_bfs(indptr_t, indices_t, goals, dist, queue):
-    """Fewest edges from every node to any of ``goals`` over the transposed adjacency: ``dist``
-    (N,) float, inf where no goal is reachable."""
-    n = indptr_t.shape[0] - 1
-    for v in range(n):
-        dist[v] = np.inf
-    tail = 0
-    for g in goals:
-        if dist[g] == np.inf:
-            dist[g] = 0.0
-            queue[tail] = g
-            tail += 1
-    head = 0
-    while head < tail:
-        u = queue[head]
-        head += 1
-        for k in range(indptr_t[u], indptr_t[u + 1]):
-            v = indices_t[k]
-            if dist[v] == np.inf:
-                dist[v] = dist[u] + 1.0
-                queue[tail] = v
-                tail += 1
-
-
-@nb.njit(cache=True)
-def _nearest(c, v):
-    n = c.shape[0]
-    if v <= c[0]:
-        return 0
-    if v >= c[n - 1]:
-        return n - 1
-    lo, hi = 0, n - 1
-    while hi - lo > 1:
-        mid = (lo + hi) // 2
-        if c[mid] <= v:
-            lo = mid
-        else:
-            hi = mid
-    return lo if v - c[lo] <= c[hi] - v else hi
-
-
-@nb.njit(cache=True)
-def _node_at(node_of, x, y, px, py):
-    """Node of the grid cell nearest to (px, py) (-1: not a node)."""
-    return node_of[_nearest(x, px), _nearest(y, py)]
-
-
-@nb.njit(cache=True)
-def _heap_push(hf, hs, hp, size, f, seq, payload):
-    """Push (f, seq) -> payload index on a binary min-heap; returns the new size."""
-    k = size
-    hf[k] = f
-    hs[k] = seq
-    hp[k] = payload
-    while k > 0:
-        par = (k - 1) // 2
-        if hf[par] < hf[k] or (hf[par] == hf[k] and hs[par] < hs[k]):
-            break
-        hf[par], hf[k] = hf[k], hf[par]
-        hs[par], hs[k] = hs[k], hs[par]
-        hp[par], hp[k] = hp[k], hp[par]
-        k = par
-    return size + 1
-
-
-@nb.njit(cache=True)
-def _heap_pop(hf, hs, hp, size):
-    """Pop the minimum; returns (payload, new size)."""
-    top = hp[0]
-    size -= 1
-    hf[0] = hf[size]
-    hs[0] = hs[size]
-    hp[0] = hp[size]
-    k = 0
-    while True:
-        a = 2 * k + 1
-        if a >= size:
-            break
-        b = a + 1
-        c = a
-        if b < size and (hf[b] < hf[a] or (hf[b] == hf[a] and hs[b] < hs[a])):
-            c = b
-        if hf[k] < hf[c] or (hf[k] == hf[c] and hs[k] < hs[c]):
-            break
-        hf[k], hf[c] = hf[c], hf[k]
-        hs[k], hs[c] = hs[c], hs[k]
-        hp[k], hp[c] = hp[c], hp[k]
-        k = c
-    return top, size
-
-
-@nb.njit(cache=True)
-def _rank(depth, cost, weight):
-    """Search priority: steps so far plus ``weight`` x cost-to-go; among equals, the deeper first
-    (it is nearer the goal by the cost-to-go)."""
-    return depth + weight * cost - 1e-6 * depth
-
-
-@nb.njit(cache=True)
-def _settle_search(w, x, y, min_force, step0, step_min, max_travel, node_of, out_ptr, e_dst, e_lab, cost,
-                   root_lab, root_dst, ox, oy, gx, gy, eta, budget, weight, sx, sy, s_parent, s_label, s_depth,
-                   p_state, p_label, p_child, p_depth, hf, hs, hp, closed, lab_seen):
-    """Best-first search over simulated positions (module docstring).
-
-    Returns (goal state, n_states, descents, best first state): the state index within ``eta``
-    of the goal (-1: none), how many states were stored, the descents made, and the first-step
-    state of lowest cost-to-go (-1: none) for a best-effort move.
-    """
-    for v in range(closed.shape[0]):
-        closed[v] = False
-    sx[0] = ox
-    sy[0] = oy
-    s_parent[0] = -1
-    s_label[0] = -1
-    s_depth[0] = 0
-    n_states = 1
-    u0 = _node_at(node_of, x, y, ox, oy)
-    if u0 >= 0:
-        closed[u0] = True
-    size = 0
-    seq = 0
-    n_prop = 0
-    for r in range(root_lab.shape[0]):
-        c = cost[root_dst[r]]
-        if c == np.inf:
-            continue
-        p_state[n_prop] = 0
-        p_label[n_prop] = root_lab[r]
-        p_child[n_prop] = -1
-        p_depth[n_prop] = 1
-        size = _heap_push(hf, hs, hp, size, _rank(1, c, weight), seq, n_prop)
-        seq += 1
-        n_prop += 1
-    descents = 0
-    best = -1
-    best_cost = np.inf
-    best_d = np.inf
-    cap = hf.shape[0]
-    while size > 0:
-        k, size = _heap_pop(hf, hs, hp, size)
-        st = p_state[k]
-        d = p_depth[k]
-        child = p_child[k]
-        if child >= 0:
-            # Expand a simulated position: try the inputs of its node's edges.
-            u = _node_at(node_of, x, y, sx[child], sy[child])
-            for e in range(out_ptr[u], out_ptr[u + 1]):
-                c = cost[e_dst[e]]
-                if c == np.inf or n_prop >= cap:
-                    continue
-                p_state[n_prop] = child
-                p_label[n_prop] = e_lab[e]
-                p_child[n_prop] = -1
-                p_depth[n_prop] = d + 1
-                size = _heap_push(hf, hs, hp, size, _rank(d + 1, c, weight), seq, n_prop)
-                seq += 1
-                n_prop += 1
-            continue
-        if descents >= budget or n_states >= sx.shape[0]:
-            break
-        lab = p_label[k]
-        if st == 0:
-            if lab_seen[lab]:
-                continue
-            lab_seen[lab] = True
-        qx, qy, _, status = _descend(w, lab, x, y, sx[st], sy[st], min_force, step0, step_min, 100000,
-                                     max_travel)
-        descents += 1
-        if status != REST and status != TRAVEL:
-            continue
-        if qx == sx[st] and qy == sy[st]:
-            continue
-        j = n_states
-        sx[j] = qx
-        sy[j] = qy
-        s_parent[j] = st
-        s_label[j] = lab
-        s_depth[j] = d
-        n_states += 1
-        if math.hypot(qx - gx, qy - gy) <= eta:
-            return j, n_states, descents, best
-        v = _node_at(node_of, x, y, qx, qy)
-        if v < 0 or cost[v] == np.inf:
-            continue
-        if d == 1:
-            dg = math.hypot(qx - gx, qy - gy)
-            if cost[v] < best_cost or (cost[v] == best_cost and dg < best_d):
-                best, best_cost, best_d = j, cost[v], dg
-        if closed[v] or n_prop >= cap:
-            continue
-        closed[v] = True
-        p_state[n_prop] = st
-        p_label[n_prop] = lab
-        p_child[n_prop] = j
-        p_depth[n_prop] = d
-        size = _heap_push(hf, hs, hp, size, _rank(d, cost[v], weight), seq, n_prop)
-        seq += 1
-        n_prop += 1
-    return -1, n_states, descents, best
-
-
-@nb.njit(cache=True)
-def _rollout(w, x, y, min_force, step0, step_min, max_travel, ox, oy, labels, out):
-    """Simulate ``labels`` in turn from (ox, oy); ``out`` (L, 2) gets each stop.  False when a
-    step does not come to a stop (ejected, undefined)."""
-    px, py = ox, oy
-    for k in range(labels.shape[0]):
-        px, py, _, status = _descend(w, labels[k], x, y, px, py, min_force, step0, step_min, 100000, max_travel)
-        if status != REST and status != TRAVEL:
-            return False
-        out[k, 0] = px
-        out[k, 1] = py
-    return True
-
-
-@dataclass(frozen=True, eq=False)
-class PlanStep:
-    """One re-planning step.
-
-    Attributes
-    ----------
-    observed, goal : (2,) float
-    start_nodes, goal_nodes : (m,) int
-        Snapped candidates, nearest first.
-    path : (L,) int or None
-        Gradient edges: the node path of the first candidate pair with a path.  Settle edges: the
-        nodes of the plan's positions, from the observed position's node.  None: no path.
-    waypoint : (2,) float or None
-        Where the step heads.  Gradient edges: the path's second node, or the goal when the path
-        is one node.  Settle edges: where the first input leaves the object (predicted).
-    input : int
-        The selected input (-1 when there is no path or no input moves the object).
-    force : (2,) float
-        That input's force at the observed position (NaN when none).
-    angle : float
-        Angle between ``force`` and the direction to the waypoint (rad).
-    kind : {"gradient", "settle"}
-        The graph's edge model.
-    start_rank : int
-        Which start candidate the path starts from (0: the object's own node, the nearest;
-        -1: no path).  Settle edges: the candidate whose edge proposed the first input (the plan
-        is simulated from the observed position whichever it is).
-    inputs : (K,) int
-        Settle edges: the plan's inputs (the first is ``input``); gradient edges: ``[input]``.
-    predicted : (K, 2) float or None
-        Settle edges: where each input of the plan leaves the object (the model, noise off).
-    reused : bool
-        The previous step's plan was kept (it still reaches the goal from here).
-    descents : int
-        Simulated inputs (descents) the step made (settle edges).
-    """
-
-    observed: np.ndarray
-    goal: np.ndarray
-    start_nodes: np.ndarray
-    goal_nodes: np.ndarray
-    path: np.ndarray | None
-    waypoint: np.ndarray | None
-    input: int
-    force: np.ndarray
-    angle: float
-    kind: str = "gradient"
-    start_rank: int = 0
-    inputs: np.ndarray | None = None
-    predicted: np.ndarray | None = None
-    reused: bool = False
-    descents: int = 0
-
-    @property
-    def desired(self) -> np.ndarray | None:
-        """Unit direction from the observed position to the waypoint."""
-        if self.waypoint is None:
-            return None
-        d = self.waypoint - self.observed
-        n = float(np.hypot(*d))
-        return d / n if n > 0 else d
-
-    @property
-    def has_path(self) -> bool:
-        """A path from the object's own position: gradient edges, from its own node (start
-        candidate 0); settle edges, a plan simulated from the observed position."""
-        if self.path is None:
-            return False
-        return self.kind == "settle" or self.start_rank == 0
 
 
 def _angle(f, d) -> float:
@@ -576,17 +222,17 @@ class Planner:
     def _search(self, start_nodes, goal_nodes):
         goals = np.asarray(goal_nodes, dtype=np.int64)
         for rank, s in enumerate(np.asarray(start_nodes, dtype=np.int64)):
-            r = _bfs(self._indptr, self._indices, int(s), goals, self._parent, self._queue)
+            r = bfs_first_goal(self._indptr, self._indices, int(s), goals, self._parent, self._queue)
             if r >= 0:
-                return _trace(self._parent, int(goals[r])), rank
+                return trace_path(self._parent, int(goals[r])), rank
         return None, -1
 
     def cost_to_go(self, goal_nodes) -> np.ndarray:
         """(N,) fewest edges from every node to any of ``goal_nodes`` (inf: none reachable)."""
         key = tuple(int(v) for v in goal_nodes)
         if key != self._cost_key:
-            _reverse_bfs(self._indptr_t, self._indices_t, np.asarray(goal_nodes, dtype=np.int64), self._cost,
-                         self._queue)
+            reverse_bfs(self._indptr_t, self._indices_t, np.asarray(goal_nodes, dtype=np.int64), self._cost,
+                        self._queue)
             self._cost_key = key
         return self._cost
 
@@ -618,8 +264,8 @@ class Planner:
         out = np.empty((len(labels), 2))
         g = self.graph
         step0, step_min = descent_steps(g.x, g.y)
-        ok = _rollout(self.forces, np.asarray(g.x, float), np.asarray(g.y, float), g.min_force, step0, step_min,
-                      g.step_length, float(observed[0]), float(observed[1]), labels, out)
+        ok = rollout(self.forces, np.asarray(g.x, float), np.asarray(g.y, float), g.min_force, step0, step_min,
+                     g.step_length, float(observed[0]), float(observed[1]), labels, out)
         return out if ok else None
 
     # --- one whole step ---------------------------------------------------------------------------
@@ -646,7 +292,7 @@ class Planner:
                         inputs=np.array([i] if i >= 0 else [], dtype=np.int64))
 
     def _plan_step(self, obs, goal, sn, gn, inputs, predicted, rank, reused, descents) -> PlanStep:
-        nodes = [int(sn[0])] + [int(_node_at(self._node_of, self._x, self._y, p[0], p[1])) for p in predicted]
+        nodes = [int(sn[0])] + [int(node_at(self._node_of, self._x, self._y, p[0], p[1])) for p in predicted]
         i = int(inputs[0])
         f = self.forces_at(obs)[i]
         wp = np.array(predicted[0], dtype=float)
@@ -673,7 +319,7 @@ class Planner:
         root_lab = self._e_lab[root_e]
         root_dst = self._e_dst[root_e]
         self._lab_seen[:] = False
-        found, n_states, d, best = _settle_search(
+        found, n_states, d, best = settle_search(
             self.forces, self._x, self._y, g.min_force, self._step0, self._step_min, g.step_length,
             self._node_of, self._out_ptr, self._e_dst, self._e_lab, cost, root_lab, root_dst, obs[0], obs[1],
             goal[0], goal[1], eta, self.budget, self.weight, self._sx, self._sy, self._s_parent, self._s_label,
