@@ -232,7 +232,7 @@ def test_merged_finger_states_give_the_radii_of_every_pair():
     """A distal slider blocked at one contact gives many set points one state: the merged kernel
     (the default for product hands) evaluates far fewer pairs and gives the radii of every pair."""
     from cagekit.design.topologies import PlanarDesign
-    from cagekit.metrics import kernels
+    from cagekit.metrics import cagesets
     from cagekit.metrics.scores import _cage_radius, _finger_points, _finger_vectors, valid_pose_indices
 
     hand = PlanarDesign.from_params({"topology": "RRP", "p": 0.25, "d": 0.315625, "phi": [math.pi / 2]}).hand()
@@ -251,7 +251,7 @@ def test_merged_finger_states_give_the_radii_of_every_pair():
     reps, zeros = np.empty(S, dtype=np.int64), np.empty(S, dtype=np.int64)
     merged_poses = 0
     for q in range(len(idx)):
-        nr, nz = kernels.finger_states(vecs[0], pts[0], q, reps, zeros)
+        nr, nz = cagesets.finger_states(vecs[0], pts[0], q, reps, zeros)
         for r in reps[:nr]:  # each class representative is the smallest of its class, and the classes are exact
             same = np.flatnonzero(np.all(vecs[0][:, q] == vecs[0][r, q], axis=1)
                                   & np.all(pts[0][:, q] == pts[0][r, q], axis=(1, 2)))

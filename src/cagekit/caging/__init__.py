@@ -2,7 +2,7 @@
 
 The grasp polygon, the minimum opening L_open, the largest inscribed circle L_obj, the caged test,
 the cage strength s and the cage quality c_q, all vectorised over configurations given as the two
-fingers' joint points.  Conventions are stated in :mod:`cagekit.caging.kernels` and
+fingers' joint points.  Conventions are stated in :mod:`cagekit.caging.grasp` and
 :mod:`cagekit.caging.cage`.
 """
 

@@ -4,7 +4,7 @@ A configuration is given by the joint points of the two fingers, ``points_a`` (.
 ``points_b`` (..., nb + 1, 2) with point 0 at the finger base and the last point at the fingertip
 (the layout of :func:`cagekit.kinematics.finger_points`); leading dimensions broadcast.  The
 conventions for crossings, the grasp polygon and the minimum opening are stated in
-:mod:`cagekit.caging.kernels`.
+:mod:`cagekit.caging.grasp`.
 
 Sizes.  The cage strength divides by the object's **smallest width** (:attr:`Shape.min_width`: a
 circle's diameter, a square's side), the size that must pass the gap (the dissertation's gap rule); the

@@ -239,10 +239,11 @@ def _cage_radius(field, vecs, pts, poses, containment: bool, merge: bool | None 
     """r_cage at the selected poses: compiled cage-scaled sets, a chunk of poses at a time, then radii.
 
     ``merge`` (default: for hands whose inputs are every pair of finger set points): evaluate one pair per
-    pair of finger-state classes (:func:`cagekit.metrics.kernels.cage_points_product_kernel`), the same
+    pair of finger-state classes (:func:`cagekit.metrics.cagesets.cage_points_product_kernel`), the same
     hull as every pair.
     """
-    from cagekit.metrics import kernels
+    from cagekit.metrics import cagesets
+    from cagekit.metrics.kernels import batch_radius
 
     if merge is None:
         merge = _is_product(field)
@@ -261,13 +262,13 @@ def _cage_radius(field, vecs, pts, poses, containment: bool, merge: bool | None 
     for q0 in range(0, Q, chunk):
         m = min(chunk, Q - q0)
         if merge:
-            kernels.cage_points_product_kernel(vecs[0], vecs[1], pts[0], pts[1], poses, q0, float(field.shape.min_width),
+            cagesets.cage_points_product_kernel(vecs[0], vecs[1], pts[0], pts[1], poses, q0, float(field.shape.min_width),
                                                bool(containment), TOL_CONTACT, buf[:m], counts[:m])
         else:
-            kernels.cage_points_kernel(vecs[0], vecs[1], pts[0], pts[1], index, poses, q0,
+            cagesets.cage_points_kernel(vecs[0], vecs[1], pts[0], pts[1], index, poses, q0,
                                        float(field.shape.min_width), bool(containment), TOL_CONTACT, buf[:m],
                                        counts[:m])
-        kernels.batch_radius(buf[:m], counts[:m], TOL_BALL, MAXIT, out[q0:q0 + m], status[:m])
+        batch_radius(buf[:m], counts[:m], TOL_BALL, MAXIT, out[q0:q0 + m], status[:m])
         for k in np.flatnonzero(status[:m] != 0):  # rare: the refinement gave up; qhull on the same set
             out[q0 + k] = inscribed_ball_radius(buf[k, 0, :counts[k, 0]])
     return out
@@ -275,11 +276,11 @@ def _cage_radius(field, vecs, pts, poses, containment: bool, merge: bool | None 
 
 def _explicit_sets(field, vecs, pts, poses, q: int, containment: bool):
     """(plain (n, d), scaled (n, d), strengths (n,)) at the q-th selected pose."""
-    from cagekit.metrics import kernels
+    from cagekit.metrics.strength import cage_strength_kernel
 
     index = np.ascontiguousarray(field.index, dtype=np.int64)
     s = np.empty((len(index), 1))
-    kernels.cage_strength_kernel(np.ascontiguousarray(pts[0][:, q:q + 1]), np.ascontiguousarray(pts[1][:, q:q + 1]),
+    cage_strength_kernel(np.ascontiguousarray(pts[0][:, q:q + 1]), np.ascontiguousarray(pts[1][:, q:q + 1]),
                                  index, np.ascontiguousarray(poses[q:q + 1]), float(field.shape.min_width),
                                  bool(containment), TOL_CONTACT, s)
     plain = vecs[0][index[:, 0], q] + vecs[1][index[:, 1], q]

@@ -14,13 +14,13 @@ starting position; each finger closes until it first touches it (the search of
 :mod:`cagekit.underactuated.closing`, specialised to circles) or reaches its proximal stop.  Then:
 
 * **Cage quality** c_q = L_open / (2 r), with L_open the minimum opening of the resulting grasp
-  polygon (:func:`cagekit.caging.kernels.min_opening`: tip-to-link distances, 0 when the fingers
+  polygon (:func:`cagekit.caging.grasp.min_opening`: tip-to-link distances, 0 when the fingers
   cross).
 * **Caged** when c_q <= 1 *and* the circle's centre lies inside the **cage region**: the part of the
   grasp polygon cut off by the minimum opening, i.e. bounded by the palm, the fingers and the
   segment from the fingertip that realises L_open to its closest point on the other finger (when
   the fingers cross, the grasp polygon up to their first crossing,
-  :func:`cagekit.caging.kernels.grasp_polygon`).  The whole grasp polygon is not enough: a circle
+  :func:`cagekit.caging.grasp.grasp_polygon`).  The whole grasp polygon is not enough: a circle
   the fingers touch beyond the bottleneck (say, held from below by one finger while the other's
   tip nears that finger's base) lies inside it but escapes freely.
 * **A finger that reaches its stop without touching** (it swept past the whole circle) gives no
@@ -71,7 +71,8 @@ from dataclasses import dataclass
 import numba as nb
 import numpy as np
 
-from cagekit.caging.kernels import first_crossing, grasp_polygon, min_opening, point_in_polygon
+from cagekit.caging.grasp import first_crossing, grasp_polygon, min_opening
+from cagekit.caging.polygon import point_in_polygon
 from cagekit.constants import TOL_CONTACT
 from cagekit.underactuated.bracket import (falsi_point, illinois_update, pop_interval, push_interval,
                                            split_interval)
@@ -524,7 +525,7 @@ def _cage_region(A, B, tol, poly, xbuf):
     """The cage region of a two-finger configuration in ``poly``; returns its vertex count.
 
     When the fingers cross, the grasp polygon truncated at their first crossing
-    (:func:`cagekit.caging.kernels.grasp_polygon`).  Otherwise the part of the grasp polygon cut off
+    (:func:`cagekit.caging.grasp.grasp_polygon`).  Otherwise the part of the grasp polygon cut off
     by the minimum opening: the segment from the fingertip that realises L_open to its closest
     point on the other finger (tip-to-tip is the case where that point is the other tip).
     """
