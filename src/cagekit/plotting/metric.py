@@ -51,7 +51,7 @@ def best_pose_index(score) -> tuple[int, int, int] | None:
 def draw_radius_map(ax, score, *, which: str = "cage", vmax: float | None = None, cmap: str = "magma",
                     colorbar: bool = True, label: str | None = None, unit: str = "normalised length"):
     """Radius over the workspace on the valid positions (others grey); returns the mesh.  ``unit``: the
-    length unit of the axis labels (:func:`cagekit.plotting.field.length_unit` of the hand)."""
+    length unit of the axis labels (:func:`cagekit.plotting.units.length_unit` of the hand)."""
     g = score.grid
     Z = np.ma.masked_invalid(map_values(score, which))
     top = vmax if vmax is not None else (float(Z.max()) if Z.count() else 1.0)
@@ -193,7 +193,8 @@ def metric_figure(field, score, pose_index=None, *, containment: bool = True, dp
 
     from cagekit.metrics.ball import inscribed_ball_radius
     from cagekit.metrics.scores import pose_vector_sets
-    from cagekit.plotting.field import DISPLACED_STYLE, draw_hand, draw_object, draw_palm, length_unit
+    from cagekit.plotting.layers import DISPLACED_STYLE, draw_hand, draw_object, draw_palm
+    from cagekit.plotting.units import length_unit
 
     g = field.grid
     if pose_index is None:

@@ -75,7 +75,7 @@ def draw_component_outline(ax, graph, mask, *, color, label=None, linewidth=2.2)
 def _frame(ax, field, graph):
     from matplotlib.patches import Rectangle
 
-    from cagekit.plotting.field import draw_palm
+    from cagekit.plotting.layers import draw_palm
 
     xe, ye = _cell_edges(graph.x), _cell_edges(graph.y)
     # Grid cells that are poses of the library but not nodes (outside the reachable workspace).
@@ -219,7 +219,7 @@ def plan_figure(field, trial, planner, *, figsize=PLAN_FIGSIZE, dpi=120, input_m
     axd = fig.add_subplot(gs[1, 1])
     _frame(ax, field, graph)
     if input_map is not None:
-        from cagekit.plotting.field import draw_energy
+        from cagekit.plotting.layers import draw_energy
 
         draw_energy(ax, field, input_map)
     pos = graph.positions
@@ -271,7 +271,7 @@ def plan_figure(field, trial, planner, *, figsize=PLAN_FIGSIZE, dpi=120, input_m
     if steps and field.finger_displaced is not None:
         # The fingers holding the object at the end (displaced configuration of the last input at
         # the grid position nearest to the object).
-        from cagekit.plotting.field import draw_hand
+        from cagekit.plotting.layers import draw_hand
 
         i, j = graph.nearest_cell(trial.final)
         cfg = field.displaced(steps[-1].plan.input)[0, i, j, 0]

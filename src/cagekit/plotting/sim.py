@@ -80,7 +80,7 @@ def commanded_config(hand, setpoint) -> np.ndarray:
 def draw_trial(ax, res: dict, trial: dict, *, nx: int = 56, ny: int = 32, colorbar: bool = True):
     """One trajectory panel on ``ax`` (see :func:`trajectory_figure`)."""
     from cagekit.energy.field import PoseGrid, compute_field, finger_setpoint_grid
-    from cagekit.plotting.field import COMMANDED_STYLE, draw_energy, draw_hand, draw_object, draw_palm
+    from cagekit.plotting.layers import COMMANDED_STYLE, draw_energy, draw_hand, draw_object, draw_palm
 
     hand, shape, contact = _setup(res)
     sp = np.asarray(trial["setpoint"], dtype=float)

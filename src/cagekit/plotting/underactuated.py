@@ -128,7 +128,7 @@ def plot_closing_study(study, *, path=None, dpi: int = 120, arrows: bool = False
             ax.plot(*study.centroid[k], marker="+", color="white", markersize=10, markeredgewidth=2, zorder=9)
         if k > 0:
             ax.set_ylabel("")
-    from cagekit.plotting.field import legend_entries
+    from cagekit.plotting.layers import legend_entries
 
     handles, labels = legend_entries(axes[0])
     fig.legend(handles, labels, loc="lower center", ncol=len(labels), fontsize=8, frameon=False)
