@@ -10,7 +10,7 @@ from cagekit.errors import UserError
 from cagekit.paths import check_output_path  # noqa: F401  (re-exported for the commands)
 
 __all__ = ["parse_floats", "parse_pose", "load_hand_arg", "load_object_arg", "positive_int", "check_output_path",
-           "add_command", "add_kinds", "add_hand_object", "add_thickness"]
+           "add_command", "add_kinds", "add_hand_object", "add_thickness", "add_quiet"]
 
 
 def _numbers(text: str, option: str, what: str, finite: bool) -> list[float]:
@@ -120,3 +120,8 @@ def add_hand_object(parser: argparse.ArgumentParser, object_help: str = OBJECT_H
 def add_thickness(parser: argparse.ArgumentParser) -> None:
     """``--thickness T`` of the MuJoCo models (link diameter in finger lengths)."""
     parser.add_argument("--thickness", type=float, default=0.02, metavar="T", help=THICKNESS_HELP)
+
+
+def add_quiet(parser: argparse.ArgumentParser, help: str = "no progress bar") -> None:
+    """``--quiet``: no progress output on stderr."""
+    parser.add_argument("--quiet", action="store_true", help=help)

@@ -20,6 +20,11 @@ EDGES_HELP = ("edge model: settle (default): each (node, map) joins the node to 
                "(input chosen by direction)")
 
 
+def add_library(p) -> None:
+    """The positional ``LIB.npz``."""
+    p.add_argument("library", metavar="LIB.npz", help="a library written by 'cagekit plan library'")
+
+
 def edges_options(p) -> None:
     """``--edges`` and ``--step-length`` of the commands that only build a graph."""
     p.add_argument("--edges", choices=EDGE_NAMES, default="settle", help=EDGES_HELP)

@@ -32,7 +32,7 @@ def _floats(text: str, option: str, n: tuple) -> list[float]:
 def run_spatial_export(args) -> int:
     import numpy as np
 
-    from cagekit.cli._mujoco import compiled_note, mujoco_summary
+    from cagekit.cli._mujoco import write_model
     from cagekit.sim.mjcf import SimParams
     from cagekit.sim.spatial_mjcf import spatial_finger_length, spatial_hand_mjcf
     from cagekit.spatial.handfile import load_spatial_hand
@@ -57,19 +57,8 @@ def run_spatial_export(args) -> int:
             config.append(v[k:k + f.n_joints])
             k += f.n_joints
     xml = spatial_hand_mjcf(hand, solid, SimParams(friction=args.friction), pose=pose, config=config)
-    try:
-        with open(args.out, "w") as fh:
-            fh.write(xml)
-    except OSError as exc:
-        raise UserError(f"cannot write the model: {exc.strerror or exc}", source=str(args.out)) from None
-    summary = mujoco_summary(xml, args.out)
-    if args.json:
-        print(json.dumps(summary))
-    else:
-        what = compiled_note(summary)
-        print(f"wrote {args.out}: {hand.name} (spatial, finger length {spatial_finger_length(hand):.4g}) + "
-              f"{solid.spec}, friction {args.friction:g}; {what}")
-    return 0
+    return write_model(xml, args.out, args.json, lambda: f"{hand.name} (spatial, finger length "
+                       f"{spatial_finger_length(hand):.4g}) + {solid.spec}, friction {args.friction:g}")
 
 
 def run_spatial_validate(args) -> int:

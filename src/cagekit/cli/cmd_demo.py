@@ -24,7 +24,7 @@ import math
 import time
 from pathlib import Path
 
-from cagekit.cli._args import add_command
+from cagekit.cli._args import add_command, add_quiet
 
 HAND = "builtin:t42f"
 OBJECT = "circle:radius=0.15"
@@ -58,7 +58,7 @@ def register(subparsers) -> None:
     p.add_argument("--out", default="cagekit-out", metavar="DIR",
                    help="output folder, created if needed (default ./cagekit-out)")
     p.add_argument("--json", action="store_true", help="print summary.json on stdout instead of the file list")
-    p.add_argument("--quiet", action="store_true", help="no progress bars")
+    add_quiet(p, "no progress bars")
     p.set_defaults(func=run)
 
 

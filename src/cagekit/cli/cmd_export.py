@@ -10,8 +10,6 @@ is installed the model is also compiled as a check.
 
 from __future__ import annotations
 
-import json
-
 from cagekit.cli._args import SETPOINT_HELP, add_command, add_hand_object, add_kinds, add_thickness
 
 
@@ -52,7 +50,7 @@ def run_mjcf(args) -> int:
     from pathlib import Path
 
     from cagekit.cli._args import load_hand_arg, load_object_arg, parse_pose, parse_setpoint_text
-    from cagekit.cli._mujoco import compiled_note, mujoco_summary
+    from cagekit.cli._mujoco import write_model
     from cagekit.errors import UserError
     from cagekit.sim.mjcf import SimParams, hand_mjcf
     from cagekit.spatial.handfile import is_spatial_ref
@@ -71,22 +69,9 @@ def run_mjcf(args) -> int:
     _check_pose(hand, shape, pose)
     sp = parse_setpoint_text(args.setpoint) if args.setpoint else None
     xml = hand_mjcf(hand, shape, SimParams(thickness=args.thickness, friction=args.friction), pose=pose, setpoint=sp)
-    out = Path(args.out)
-    try:
-        out.write_text(xml)
-    except OSError as exc:
-        raise UserError(f"cannot write the model: {exc.strerror or exc}", source=str(out)) from None
-    try:
-        summary = mujoco_summary(xml, out)
-    except ValueError as exc:  # a bug in the writer, not a user error: say so loudly
-        raise RuntimeError(f"MuJoCo rejected the exported model: {exc}") from exc
-    if args.json:
-        print(json.dumps(summary))
-    else:
-        what = compiled_note(summary)
-        print(f"wrote {out}: {hand.name} + {shape.spec}, friction {args.friction:g}, thickness {args.thickness:g}; "
-              f"{what}")
-    return 0
+    # A model MuJoCo rejects is a bug in the writer, not a user error: say so loudly.
+    return write_model(xml, Path(args.out), args.json, lambda: f"{hand.name} + {shape.spec}, friction "
+                       f"{args.friction:g}, thickness {args.thickness:g}", rejected_is_bug=True)
 
 
 def _check_pose(hand, shape, pose) -> None:

@@ -12,7 +12,7 @@ import json
 import time
 
 from cagekit.cli._checks import check_field_memory, check_out, memory_error
-from cagekit.cli._args import add_command, add_hand_object
+from cagekit.cli._args import add_command, add_hand_object, add_quiet
 
 
 def register(subparsers) -> None:
@@ -41,7 +41,7 @@ def register(subparsers) -> None:
     p.add_argument("--out", required=True, metavar="FIELD.npz", help="where to write the field (.npz)")
     p.add_argument("--json", action="store_true",
                    help="print a JSON summary {out, poses, valid_poses, inputs, elapsed_s} on stdout")
-    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    add_quiet(p)
     p.set_defaults(func=run)
 
 

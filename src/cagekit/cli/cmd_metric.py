@@ -23,7 +23,7 @@ import argparse
 import json
 import time
 
-from cagekit.cli._args import HAND_HELP, OBJECT_HELP, add_command
+from cagekit.cli._args import HAND_HELP, OBJECT_HELP, add_command, add_quiet
 
 
 def register(subparsers) -> None:
@@ -73,7 +73,7 @@ def register(subparsers) -> None:
                    help="spatial hands only: the resolution preset of 'cagekit rank spatial' (default standard: "
                         "about 40 s per object for model_b on two cores, over 2 min for the Allegro; fast: about "
                         "10 s for model_b; test: seconds; fine: finer and slower)")
-    p.add_argument("--quiet", action="store_true", help="spatial hands: no progress bar on stderr")
+    add_quiet(p, "spatial hands: no progress bar on stderr")
     p.add_argument("--json", action="store_true",
                    help="print one JSON object instead of a table: {H, M_avg, U_max, objects: [{object (the SPEC as "
                         "typed), H_O, Q (the normalising pose count), Q_valid, Q_workspace, H_O_per_valid, "

@@ -18,11 +18,11 @@ from __future__ import annotations
 import json
 import time
 
-from cagekit.cli._args import OBJECT_HELP, add_command, add_hand_object, add_kinds
+from cagekit.cli._args import OBJECT_HELP, add_command, add_hand_object, add_kinds, add_quiet
 from cagekit.cli._plan_example import run_example
 from cagekit.cli._plan_options import PLANT_NAMES  # noqa: F401  (re-exported: tests/planning)
-from cagekit.cli._plan_options import (EDGE_NAMES, check_run_args, edges_options, graph_for, load_library_arg,
-                                       parse_grid, run_options, step_length)
+from cagekit.cli._plan_options import (EDGE_NAMES, add_library, check_run_args, edges_options, graph_for,
+                                       load_library_arg, parse_grid, run_options, step_length)
 
 
 def register(subparsers) -> None:
@@ -62,7 +62,7 @@ def register(subparsers) -> None:
     lib.add_argument("--out", required=True, metavar="LIB.npz", help="where to write the library")
     lib.add_argument("--json", action="store_true",
                      help="print {out, inputs, positions, nodes, elapsed_s} as JSON")
-    lib.add_argument("--quiet", action="store_true", help="no progress bar")
+    add_quiet(lib)
     lib.set_defaults(func=run_library)
 
     gr = add_command(
@@ -72,7 +72,7 @@ def register(subparsers) -> None:
                     "gradient points to; forces below the threshold ignored) and report its strongly connected "
                     "components. --json prints exactly "
                     '{"nodes", "edges", "scc_sizes" (largest first), "scc_mean_y" (same order)}.')
-    gr.add_argument("library", metavar="LIB.npz", help="a library written by 'cagekit plan library'")
+    add_library(gr)
     gr.add_argument("--min-force", type=float, metavar="F",
                     help="force threshold (default 1%% of U_max per finger length; see cagekit.planning.graph)")
     edges_options(gr)
@@ -91,10 +91,10 @@ def register(subparsers) -> None:
                     "--json prints exactly {\"trials\", \"reachable_goals\", \"success_rate\", "
                     "\"median_steps\", \"step_latency_ms\": {\"p50\", \"p95\"}}.",
         epilog="example: cagekit plan run lib.npz --goals 100 --seed 1 --plant model --json")
-    rn.add_argument("library", metavar="LIB.npz", help="a library written by 'cagekit plan library'")
+    add_library(rn)
     run_options(rn)
     rn.add_argument("--json", action="store_true", help="print the JSON summary")
-    rn.add_argument("--quiet", action="store_true", help="no progress bar")
+    add_quiet(rn)
     rn.set_defaults(func=run_run)
 
     ex = add_command(
@@ -123,7 +123,7 @@ def register(subparsers) -> None:
                          "edges, largest_scc, components [{size, mean_x, mean_y}] (the largest five), "
                          "summed_distance {min, median, max, best_node_xy, reach_all, most_reached, in_largest {nodes, min, median, max, best_node_xy}}, figure, and the closed-loop "
                          "summary of 'plan run'")
-    ex.add_argument("--quiet", action="store_true", help="no progress bar")
+    add_quiet(ex)
     ex.set_defaults(func=run_example)
 
 

@@ -14,7 +14,7 @@ from __future__ import annotations
 import json
 import time
 
-from cagekit.cli._args import add_command, add_kinds
+from cagekit.cli._args import add_command, add_kinds, add_quiet
 
 
 def register(subparsers) -> None:
@@ -54,7 +54,7 @@ def register(subparsers) -> None:
                    "M_avg}, ...]}, the hands sorted by M_avg (highest first)")
     s.add_argument("--detail", action="store_true", help="with --json: per-hand times, pose counts and settings")
     s.add_argument("--figure", metavar="FIG.png", help="also draw the ranking chart")
-    s.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
+    add_quiet(s, "no progress lines on stderr")
     s.set_defaults(func=run_spatial)
 
 

@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import json
 
-from cagekit.cli._args import add_command, add_hand_object, add_thickness
+from cagekit.cli._args import add_command, add_hand_object, add_quiet, add_thickness
 
 
 def register(subparsers) -> None:
@@ -56,7 +56,7 @@ def register(subparsers) -> None:
     p.add_argument("--json", action="store_true", help="print a JSON list, one object per friction coefficient: {friction, trials, "
                    "settle_error_median, settle_error_p90, direction_cosine_median, ejected, ...} (see the "
                    "module documentation of cagekit.cli.cmd_validate for every key)")
-    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    add_quiet(p)
     p.set_defaults(func=run)
 
 

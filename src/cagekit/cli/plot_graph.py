@@ -13,7 +13,7 @@ from cagekit.cli._args import add_command
 
 
 def register(subparsers) -> None:
-    from cagekit.cli._plan_options import edges_options
+    from cagekit.cli._plan_options import add_library, edges_options
 
     p = add_command(
         subparsers, "graph",
@@ -23,7 +23,7 @@ def register(subparsers) -> None:
                     "neighbours joined by an edge either way), the three largest strongly connected components "
                     "outlined, and the summed shortest-path distance of every node to the nodes it can reach.",
         epilog="example: cagekit plot graph lib.npz --out graph.png")
-    p.add_argument("library", metavar="LIB.npz", help="a library written by 'cagekit plan library'")
+    add_library(p)
     p.add_argument("--min-force", type=float, metavar="F", help="force threshold of the graph (default: see "
                    "'cagekit plan graph')")
     edges_options(p)

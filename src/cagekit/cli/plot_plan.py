@@ -15,7 +15,7 @@ from cagekit.cli._args import add_command
 
 
 def register(subparsers) -> None:
-    from cagekit.cli._plan_options import run_options
+    from cagekit.cli._plan_options import add_library, run_options
 
     p = add_command(
         subparsers, "plan",
@@ -27,7 +27,7 @@ def register(subparsers) -> None:
         epilog="examples:\n"
                "  cagekit plot plan lib.npz --out plan.png\n"
                "  cagekit plot plan lib.npz --start=-0.3,0.5 --goal 0.3,0.7 --step-length 0.04 --out plan.png")
-    p.add_argument("library", metavar="LIB.npz", help="a library written by 'cagekit plan library'")
+    add_library(p)
     p.add_argument("--start", metavar="X,Y", help="start position (default: a random node, see --seed); write "
                    "--start=X,Y when X is negative")
     p.add_argument("--goal", metavar="X,Y", help="goal position (default: a random node with a path from the start); "
