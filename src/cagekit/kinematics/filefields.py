@@ -17,7 +17,11 @@ import yaml
 
 from cagekit.errors import UserError
 
-__all__ = ["HandFileLoader", "load_yaml", "parse_yaml", "read_hand_yaml", "check_keys", "joint_range"]
+__all__ = ["HandFileLoader", "load_yaml", "parse_yaml", "read_hand_yaml", "check_keys", "joint_range", "joint_type",
+           "hand_name", "flag", "nonnegative", "coupling_of", "COUPLING_KEYS"]
+
+#: The keys of a finger's ``coupling`` section (tendon-driven fingers), planar and spatial alike.
+COUPLING_KEYS = {"pulley_radii", "stiffness", "tension"}
 
 #: YAML 1.2 floats: PyYAML follows YAML 1.1, whose float pattern needs a decimal point and a signed
 #: exponent, so ``1e-3``, ``1E5`` or ``2.5e3`` would load as *strings*.  This pattern (the usual fix,
@@ -115,3 +119,50 @@ def joint_range(rng: Any, prismatic: bool, number: Callable[[Any, str, str], flo
         raise UserError(f"a prismatic extension cannot be negative, got lo = {lo}", source=source,
                         field=f"{field}.range")
     return lo, hi
+
+
+def joint_type(d: dict, source: str, field: str) -> str:
+    """A joint's ``type``: ``R`` or ``P`` (``field`` is the joint's)."""
+    jt = d.get("type")
+    if jt not in ("R", "P"):
+        raise UserError(f"must be 'R' (revolute) or 'P' (prismatic), got {jt!r}", source=source, field=f"{field}.type")
+    return jt
+
+
+def hand_name(d: dict, source: str) -> str:
+    """A hand file's ``name``: a non-empty string, by default the file's stem."""
+    name = d.get("name", Path(source).stem if source else "hand")
+    if not isinstance(name, str) or not name:
+        raise UserError(f"must be a non-empty string, got {name!r}", source=source, field="name")
+    return name
+
+
+def flag(d: dict, key: str, default: bool, source: str, field: str) -> bool:
+    """The boolean ``d[key]`` (``default`` when absent) of the mapping at ``field``."""
+    v = d.get(key, default)
+    if not isinstance(v, bool):
+        raise UserError(f"must be true or false, got {v!r}", source=source, field=f"{field}.{key}")
+    return v
+
+
+def nonnegative(value: Any, number: Callable[[Any, str, str], float], source: str, field: str) -> float:
+    """``number(value)``, refused when negative (a capsule radius)."""
+    v = number(value, source, field)
+    if v < 0:
+        raise UserError(f"must be >= 0, got {v}", source=source, field=field)
+    return v
+
+
+def coupling_of(d: dict, radii: tuple, stiffness: tuple, spans: tuple, positive: Callable[[Any, str, str], float],
+                source: str, field: str):
+    """The :class:`~cagekit.kinematics.model.Coupling` of a checked ``coupling`` section whose pulley radii and
+    stiffnesses are read: its ``tension`` (read by ``positive``), or the default for the joints' ``spans``
+    (:func:`cagekit.underactuated.tendon.default_tension`)."""
+    from cagekit.kinematics.model import Coupling
+    from cagekit.underactuated.tendon import default_tension
+
+    if "tension" in d:
+        tension = positive(d["tension"], source, f"{field}.tension")
+    else:
+        tension = default_tension(radii, stiffness, spans)
+    return Coupling(radii, stiffness, float(tension))

@@ -59,7 +59,8 @@ from typing import Any
 
 from cagekit.constants import DEFAULT_PINION_RADIUS
 from cagekit.errors import UserError
-from cagekit.kinematics.filefields import check_keys, joint_range, read_hand_yaml
+from cagekit.kinematics.filefields import (COUPLING_KEYS, check_keys, coupling_of, hand_name, joint_range, joint_type,
+                                          read_hand_yaml)
 from cagekit.kinematics.model import Finger, Hand, Joint
 
 __all__ = ["load_hand", "hand_from_dict", "builtin_hands", "LENGTH_RANGE"]
@@ -73,7 +74,6 @@ LENGTH_RANGE = (1e-4, 1e6)
 
 _HAND_KEYS = {"kind", "name", "fingers", "finger", "palm_width", "description", "units"}
 _FINGER_KEYS = {"side", "base", "joints", "coupling"}
-_COUPLING_KEYS = {"pulley_radii", "stiffness", "tension"}
 _JOINT_KEYS = {"type", "length", "range", "torque", "transmission", "pinion_radius", "angle"}
 
 
@@ -136,10 +136,7 @@ def _length(value: Any, source: str, field: str) -> float:
 
 def _joint(d: Any, idx: int, first_rev: bool, source: str, field: str) -> Joint:
     d = check_keys(d, _JOINT_KEYS, source, field)
-    jtype = d.get("type")
-    if jtype not in ("R", "P"):
-        raise UserError(f"must be 'R' (revolute) or 'P' (prismatic), got {jtype!r}", source=source,
-                        field=f"{field}.type")
+    jtype = joint_type(d, source, field)
     if "length" not in d:
         raise UserError("is required (link length > 0)", source=source, field=f"{field}.length")
     length = _length(d["length"], source, f"{field}.length")
@@ -193,14 +190,15 @@ def _finger(d: Any, source: str, field: str, side_default: str = "right", base_d
 def _pair_of_positive(v: Any, source: str, field: str) -> tuple[float, float]:
     if not isinstance(v, (list, tuple)) or len(v) != 2:
         raise UserError(f"must be [proximal, distal] (two numbers > 0), got {v!r}", source=source, field=field)
-    return tuple(_number(x, source, f"{field}[{i}]", positive=True, allow_zero=False) for i, x in enumerate(v))
+    return tuple(_positive(x, source, f"{field}[{i}]") for i, x in enumerate(v))
+
+
+def _positive(value: Any, source: str, field: str) -> float:
+    return _number(value, source, field, positive=True, allow_zero=False)
 
 
 def _coupling(d: Any, raw_joints: list, joints: tuple, source: str, field: str):
-    from cagekit.kinematics.model import Coupling
-    from cagekit.underactuated.tendon import default_tension
-
-    d = check_keys(d, _COUPLING_KEYS, source, field)
+    d = check_keys(d, COUPLING_KEYS, source, field)
     if len(joints) != 2 or any(j.type != "R" for j in joints):
         raise UserError("a coupled (tendon-driven) finger needs exactly two revolute joints (proximal, distal), "
                         f"got {''.join(j.type for j in joints)}", source=source, field=field)
@@ -215,12 +213,8 @@ def _coupling(d: Any, raw_joints: list, joints: tuple, source: str, field: str):
             raise UserError(f"is required: {key} = [proximal, distal]", source=source, field=f"{field}.{key}")
     radii = _pair_of_positive(d["pulley_radii"], source, f"{field}.pulley_radii")
     stiff = _pair_of_positive(d["stiffness"], source, f"{field}.stiffness")
-    if "tension" in d:
-        tension = _number(d["tension"], source, f"{field}.tension", positive=True, allow_zero=False)
-    else:
-        tension = default_tension(radii, stiff, (joints[0].range[1] - joints[0].range[0],
-                                                 joints[1].range[1] - joints[1].range[0]))
-    return Coupling(radii, stiff, float(tension))
+    spans = (joints[0].range[1] - joints[0].range[0], joints[1].range[1] - joints[1].range[0])
+    return coupling_of(d, radii, stiff, spans, _positive, source, field)
 
 
 def hand_from_dict(d: Any, source: str = "<dict>") -> Hand:
@@ -231,9 +225,7 @@ def hand_from_dict(d: Any, source: str = "<dict>") -> Hand:
     if d.get("kind", "planar") != "planar":
         raise UserError(f"must be 'planar' (or left out) in a planar hand file, or 'spatial' for a spatial hand; "
                         f"got {d.get('kind')!r}", source=source, field="kind")
-    name = d.get("name", Path(source).stem if source else "hand")
-    if not isinstance(name, str) or not name:
-        raise UserError(f"must be a non-empty string, got {name!r}", source=source, field="name")
+    name = hand_name(d, source)
     palm = d.get("palm_width")
     if palm is not None:
         palm = _number(palm, source, "palm_width", positive=True)

@@ -347,14 +347,6 @@ class ChainFinger(ChainArrays):
         return hash(repr(self.to_dict()))
 
 
-def _T(R=None, p=(0.0, 0.0, 0.0)) -> np.ndarray:
-    T = np.eye(4)
-    if R is not None:
-        T[:3, :3] = R
-    T[:3, 3] = p
-    return T
-
-
 def dh_as_chain(finger) -> ChainFinger:
     """The DH finger ``finger`` (:class:`cagekit.spatial.model.SpatialFinger`, no tendon) as a general chain.
 
@@ -362,20 +354,20 @@ def dh_as_chain(finger) -> ChainFinger:
     is z; its link is the DH polyline (0, 0, 0) -> (0, 0, d) -> (a, 0, d) (a P joint: the slider, then
     (0, 0, 0) -> (a, 0, 0)).  The two give the same points to rounding.
     """
-    from cagekit.spatial.model import rot_x, rot_z
+    from cagekit.spatial.model import rot_x, rot_z, transform
 
     if finger.coupling is not None:
         raise ValueError("tendon-coupled fingers have no general-chain form")
     joints = []
     prev = np.eye(4)
     for j in finger.joints:
-        frame = prev @ _T(rot_z(j.theta))
+        frame = prev @ transform(rot_z(j.theta))
         if j.type == "R":
             pts = np.array([[0.0, 0.0, 0.0], [0.0, 0.0, j.d], [j.a, 0.0, j.d]])
-            prev = _T(None, (0.0, 0.0, j.d)) @ _T(None, (j.a, 0.0, 0.0)) @ _T(rot_x(j.alpha))
+            prev = transform(None, (0.0, 0.0, j.d)) @ transform(None, (j.a, 0.0, 0.0)) @ transform(rot_x(j.alpha))
         else:
             pts = np.array([[0.0, 0.0, 0.0], [j.a, 0.0, 0.0]])
-            prev = _T(None, (j.a, 0.0, 0.0)) @ _T(rot_x(j.alpha))
+            prev = transform(None, (j.a, 0.0, 0.0)) @ transform(rot_x(j.alpha))
         joints.append(ChainJoint(j.type, frame, (0.0, 0.0, 1.0), j.range, j.torque, j.transmission, pts, None,
                                  j.type == "P", j.collide))
     tip = joints[-1].points[-1]

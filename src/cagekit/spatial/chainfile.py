@@ -33,7 +33,7 @@ from typing import Any
 import numpy as np
 
 from cagekit.errors import UserError
-from cagekit.kinematics.filefields import check_keys
+from cagekit.kinematics.filefields import check_keys, flag, joint_type, nonnegative
 
 __all__ = ["is_chain_finger", "chain_finger_from_dict", "CHAIN_JOINT_KEYS"]
 
@@ -62,9 +62,7 @@ def chain_finger_from_dict(fd: dict, index: int, link_radius: float, source: str
                             "(joints with frame/axis); write every joint of a finger one way", source=source,
                             field=jf)
         jd = check_keys(jd, CHAIN_JOINT_KEYS, source, jf)
-        jt = jd.get("type")
-        if jt not in ("R", "P"):
-            raise UserError(f"must be 'R' (revolute) or 'P' (prismatic), got {jt!r}", source=source, field=f"{jf}.type")
+        jt = joint_type(jd, source, jf)
         frame = base_frame(jd.get("frame", {}), source, f"{jf}.frame")
         axis = vec(jd.get("axis", [0, 0, 1]), 3, source, f"{jf}.axis")
         if not np.linalg.norm(axis) > 0:
@@ -88,17 +86,8 @@ def chain_finger_from_dict(fd: dict, index: int, link_radius: float, source: str
             if not isinstance(lk, list) or len(lk) < 2:
                 raise UserError("must be a list of at least two points [x, y, z]", source=source, field=f"{jf}.link")
             pts = np.array([vec(p, 3, source, f"{jf}.link[{m}]") for m, p in enumerate(lk)])
-        radius = None
-        if "radius" in jd:
-            radius = number(jd["radius"], source, f"{jf}.radius")
-            if radius < 0:
-                raise UserError(f"must be >= 0, got {radius}", source=source, field=f"{jf}.radius")
-        flags = {}
-        for key, default in (("slider", False), ("collide", True)):
-            v = jd.get(key, default)
-            if not isinstance(v, bool):
-                raise UserError(f"must be true or false, got {v!r}", source=source, field=f"{jf}.{key}")
-            flags[key] = v
+        radius = nonnegative(jd["radius"], number, source, f"{jf}.radius") if "radius" in jd else None
+        flags = {key: flag(jd, key, default, source, jf) for key, default in (("slider", False), ("collide", True))}
         if flags["slider"] and jt != "P":
             raise UserError("'slider' applies to prismatic joints only", source=source, field=f"{jf}.slider")
         follows = None
@@ -120,12 +109,8 @@ def chain_finger_from_dict(fd: dict, index: int, link_radius: float, source: str
         raise UserError("is required for a general-chain finger: the fingertip [x, y, z] in the last body frame",
                         source=source, field=f"{field}.tip")
     tip = vec(fd["tip"], 3, source, f"{field}.tip")
-    mirror = fd.get("mirror", False)
-    if not isinstance(mirror, bool):
-        raise UserError(f"must be true or false, got {mirror!r}", source=source, field=f"{field}.mirror")
-    r = number(fd.get("link_radius", link_radius), source, f"{field}.link_radius")
-    if r < 0:
-        raise UserError(f"must be >= 0, got {r}", source=source, field=f"{field}.link_radius")
+    mirror = flag(fd, "mirror", False, source, field)
+    r = nonnegative(fd.get("link_radius", link_radius), number, source, f"{field}.link_radius")
     try:
         finger = ChainFinger(tuple(joints), tip, base_frame(fd.get("base", {}), source, f"{field}.base"), mirror, r,
                              str(fd.get("name", f"finger {index + 1}")))

@@ -19,13 +19,14 @@ A solid is described in its own body frame, centred on its reference point; spec
 from __future__ import annotations
 
 import math
-import re
 from dataclasses import dataclass
 from functools import cached_property
 
 import numpy as np
 
 from cagekit.errors import UserError
+from cagekit.geometry.specs import fmt_number as _fmt
+from cagekit.geometry.specs import positive, spec_params, split_spec
 
 __all__ = ["Solid", "cube", "box", "sphere", "parse_solid", "rotation_matrix", "rotation_vector",
            "compose_rotvec", "solid_min_z", "cube_orientations"]
@@ -83,22 +84,12 @@ class Solid:
         return self.spec
 
 
-def _fmt(v: float) -> str:
-    return f"{v:.12g}"
-
-
-def _positive(name, v, source):
-    if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or v <= 0:
-        raise UserError(f"must be a positive finite number, got {v!r}", source=source, field=name)
-    return float(v)
-
-
 def cube(side: float, *, source: str | None = None) -> Solid:
     """A cube of edge ``side`` (normalised length) centred on its reference point, edges along the body axes.
 
     ``source`` names where the value came from in a :class:`~cagekit.errors.UserError` (non-positive side).
     """
-    s = _positive("side", side, source) / 2
+    s = positive("side", side, source, bools=False) / 2
     return Solid("cube", f"cube:side={_fmt(2 * s)}", (s, s, s))
 
 
@@ -107,7 +98,7 @@ def box(x: float, y: float, z: float, *, source: str | None = None) -> Solid:
 
     ``source`` names where the values came from in a :class:`~cagekit.errors.UserError` (a non-positive edge).
     """
-    h = tuple(_positive(n, v, source) / 2 for n, v in (("x", x), ("y", y), ("z", z)))
+    h = tuple(positive(n, v, source, bools=False) / 2 for n, v in (("x", x), ("y", y), ("z", z)))
     return Solid("box", f"box:x={_fmt(2 * h[0])},y={_fmt(2 * h[1])},z={_fmt(2 * h[2])}", h)
 
 
@@ -117,7 +108,7 @@ def sphere(radius: float, *, source: str | None = None) -> Solid:
     Its energy does not depend on the orientation, so workspaces give it one orientation.  ``source``
     names where the value came from in a :class:`~cagekit.errors.UserError` (non-positive radius).
     """
-    r = _positive("radius", radius, source)
+    r = positive("radius", radius, source, bools=False)
     return Solid("sphere", f"sphere:radius={_fmt(r)}", (r, r, r))
 
 
@@ -130,28 +121,12 @@ def parse_solid(spec, *, source: str = "--object") -> Solid:
     if isinstance(spec, Solid):
         return spec
     text = str(spec).strip()
-    m = re.fullmatch(r"([A-Za-z]+)\s*:\s*(.*)", text)
-    if not m or m.group(1).lower() not in _KINDS:
+    m = split_spec(text)
+    if not m or m[0].lower() not in _KINDS:
         raise UserError(f"cannot read spatial object {text!r}; expected one of: {_ALLOWED}", source=source)
-    fn, names = _KINDS[m.group(1).lower()]
-    params = {}
-    for item in filter(None, (s.strip() for s in m.group(2).split(","))):
-        if "=" not in item:
-            raise UserError(f"expected NAME=VALUE in {text!r}, got {item!r}", source=source)
-        k, v = (s.strip() for s in item.split("=", 1))
-        if k not in names:
-            raise UserError(f"{m.group(1)} takes {', '.join(names)}; got unknown parameter {k!r}", source=source)
-        if k in params:
-            raise UserError(f"parameter {k!r} is given twice in {text!r}; give each of {', '.join(names)} once",
-                            source=source, field=k)
-        try:
-            params[k] = float(v)
-        except ValueError:
-            raise UserError(f"must be a number, got {v!r}", source=source, field=k) from None
-    missing = [n for n in names if n not in params]
-    if missing:
-        raise UserError(f"{m.group(1)} needs {', '.join(names)}; missing {', '.join(missing)}", source=source)
-    return fn(**params, source=source)
+    fn, names = _KINDS[m[0].lower()]
+    # NaN and inf are refused by the constructors (a positive finite number).
+    return fn(**spec_params(text, m[0], m[1], names, source, unknown_field=False, finite=False), source=source)
 
 
 # --- rotations ------------------------------------------------------------------------------------------

@@ -5,7 +5,7 @@
 * :mod:`.tree` -- the kinematic tree both produce and the import rules (palm, fingers, joints, couplings,
   loops, torques, capsules, fingertips, hand frame, units).
 
-``import_model(path, fmt)`` returns the hand-file dict (:mod:`cagekit.spatial.handfile`), so an import
+``import_model(path, fmt)`` returns the hand-file dict (:mod:`cagekit.spatial.handschema`), so an import
 written to YAML and read back is the same hand; hand references ``mjcf:FILE.xml`` and ``urdf:FILE.urdf``
 (:func:`load_model_ref`) import normalised to a unit finger length, the units of cagekit's defaults
 (objects, workspace, stencil step).
@@ -44,7 +44,7 @@ def load_model_ref(ref: str):
     """The :class:`~cagekit.spatial.model.SpatialHand` of ``mjcf:PATH`` or ``urdf:PATH``, normalised."""
     import warnings
 
-    from cagekit.spatial.handfile import spatial_hand_from_dict
+    from cagekit.spatial.handschema import spatial_hand_from_dict
     from cagekit.spatial.importers.tree import ModelImportWarning
 
     fmt, path = ref.split(":", 1)
