@@ -47,7 +47,8 @@ def load_results(path) -> dict:
 def _setup(res):
     from cagekit.geometry.shapes import parse_object
     from cagekit.kinematics.handfile import hand_from_dict
-    from cagekit.sim.mjcf import contact_shape, finger_length
+    from cagekit.sim.contact import contact_shape
+    from cagekit.sim.scales import finger_length
 
     hand = hand_from_dict(res["hand"])
     shape = parse_object(res["object"])
@@ -239,7 +240,7 @@ def render_trial(res: dict, trial: dict, friction: float, times=(0.0, None), wid
     camera at the given seconds after release (None: the end).  Returns a list of (t, image)."""
     from cagekit.sim import require_mujoco
     from cagekit.sim.engine import HandSim
-    from cagekit.sim.mjcf import SimParams
+    from cagekit.sim.params import SimParams
 
     mujoco = require_mujoco()
     hand, shape, _ = _setup(res)

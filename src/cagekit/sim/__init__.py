@@ -40,8 +40,9 @@ def require_mujoco():
 
 
 def __getattr__(name):  # light imports: the MJCF writer needs only NumPy
-    if name in ("SimParams", "hand_mjcf", "contact_shape", "finger_length"):
-        from cagekit.sim import mjcf
+    home = {"SimParams": "params", "hand_mjcf": "mjcf", "contact_shape": "contact", "finger_length": "scales"}
+    if name in home:
+        import importlib
 
-        return getattr(mjcf, name)
+        return getattr(importlib.import_module(f"cagekit.sim.{home[name]}"), name)
     raise AttributeError(name)

@@ -26,56 +26,20 @@ first-motion prediction assumes every finger already presses on the object, whic
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 import numpy as np
 
 from cagekit.geometry.shapes import Shape
 from cagekit.kinematics.model import Hand
 from cagekit.sim import require_mujoco
-from cagekit.sim.mjcf import MjcfNames, SimParams, contact_shape, finger_length, hand_mjcf, servo_commands
+from cagekit.sim.contact import contact_shape
+from cagekit.sim.mjcf import MjcfNames, hand_mjcf
+from cagekit.sim.params import SimParams
+from cagekit.sim.release import Release
+from cagekit.sim.scales import finger_length, servo_commands
 
 __all__ = ["HandSim", "Release"]
 
-
-
-@dataclass(frozen=True)
-class Release:
-    """The object's motion after release.
-
-    Attributes
-    ----------
-    times : (m,) float
-        Seconds since release.
-    poses : (m, 3) float
-        Object poses (x, y, beta; beta unwrapped) at ``times``.
-    configs : (m, n_actuators) float
-        Finger joint positions at ``times``.
-    rested : bool
-        The object came to rest before ``max_time``.
-    first_direction : (3,) float
-        Unit first displacement in (x, y, rho beta) (rho beta = 0 for circles, whose spin is not
-        part of the pose); NaN when it never moved ``first_move``.
-    contacts : int
-        Finger-object contacts at the end.
-    penetration : float
-        Deepest contact penetration seen at the end (finger lengths, >= 0).
-    left : bool
-        The object left the workspace (more than two finger reaches from the palm centre).
-    """
-
-    times: np.ndarray
-    poses: np.ndarray
-    configs: np.ndarray
-    rested: bool
-    first_direction: np.ndarray
-    contacts: int
-    penetration: float
-    left: bool
-
-    @property
-    def final(self) -> np.ndarray:
-        return self.poses[-1]
 
 
 class HandSim:

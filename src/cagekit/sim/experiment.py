@@ -35,7 +35,8 @@ import numpy as np
 
 from cagekit.geometry.shapes import Shape
 from cagekit.kinematics.model import Hand
-from cagekit.sim.mjcf import SimParams, finger_length, force_scale
+from cagekit.sim.params import SimParams
+from cagekit.sim.scales import finger_length, force_scale
 from cagekit.sim.predict import (EnergyProbe, coarse_field, descend, global_minimum, is_distinct,
                                  pose_distance)
 

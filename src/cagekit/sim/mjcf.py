@@ -51,74 +51,18 @@ unchanged; time in seconds.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 import numpy as np
 
-from cagekit.geometry.shapes import Shape, circle
+from cagekit.geometry.shapes import Shape
 from cagekit.kinematics.model import Finger, Hand
+from cagekit.sim.contact import contact_shape
+from cagekit.sim.params import SimParams
+from cagekit.sim.scales import finger_length, force_scale, servo_commands, tendon_offset
 
 __all__ = ["SimParams", "hand_mjcf", "contact_shape", "finger_length", "force_scale", "servo_commands",
            "tendon_offset", "MjcfNames"]
-
-
-@dataclass(frozen=True)
-class SimParams:
-    """Physical parameters of the exported model (lengths in finger lengths L, forces in F0).
-
-    Attributes
-    ----------
-    thickness : float
-        Link diameter / L (capsule radius r = thickness L / 2).
-    friction : float
-        Coulomb friction coefficient of every object contact (fingers and palm).
-    timestep : float
-        Integration step (s).
-    deadband : float
-        Displacement at which a servo saturates (rad, or L for prismatic joints): kp = tau K / deadband.
-    servo_damping_time : float
-        The servo's derivative gain kv = kp * servo_damping_time (s), about critical damping near the
-        set point.  It acts only inside the deadband: beyond it the force is saturated at the limit.
-    joint_damping : float
-        Joint viscous damping b = joint_damping * tau K (/ L for prismatic joints; s): a free finger
-        closes at 1 / joint_damping rad/s (L/s).  Small against the object's drag, so that the
-        fingers follow the object quasi-statically.
-    close_time : float
-        Seconds over which the servo commands ramp from open to the input while the fingers close on
-        the held object (a servo trajectory: the fingers arrive at a bounded speed and touch gently).
-    armature_time : float
-        Joint armature = tau K * armature_time**2 (/ L for prismatic joints): rotor inertia, which
-        keeps the stiff servos stable.
-    drag_time : float
-        The table's viscous drag on the object, c = F0 / L * drag_time: under a force F0 the object
-        moves at L / drag_time per second.  Rotations use c rho**2 (isotropic in x, y, rho beta).
-    object_time : float
-        The object's mass m = c * object_time (s, its velocity relaxation time); inertia m rho**2.
-    link_mass : float
-        Mass of each link, as a fraction of the object's mass.
-    height : float
-        Extrusion of polygonal objects along z / L (any value larger than the thickness).
-    solref, solimp : tuple
-        MuJoCo contact softness (stiffer than MuJoCo's default: timeconst 4 ms).
-    """
-
-    thickness: float = 0.02
-    friction: float = 0.2
-    timestep: float = 0.001
-    deadband: float = 1e-3
-    servo_damping_time: float = 0.01
-    joint_damping: float = 0.05
-    close_time: float = 1.0
-    armature_time: float = 0.1
-    drag_time: float = 5.0
-    object_time: float = 0.004
-    link_mass: float = 1.0
-    height: float = 0.1
-    solref: tuple = (0.004, 1.0)
-    solimp: tuple = (0.95, 0.99, 0.001, 0.5, 2.0)
-
-    def with_friction(self, friction: float) -> "SimParams":
-        return replace(self, friction=float(friction))
 
 
 @dataclass(frozen=True)
@@ -147,75 +91,6 @@ class MjcfNames:
     @staticmethod
     def tendon(k: int) -> str:
         return f"f{k}_tendon"
-
-
-def finger_length(hand: Hand) -> float:
-    """L, the unit of the experiments' errors: the longest finger's summed link lengths (the nominal
-    length l for prismatic joints).  1 for the built-in normalised hands."""
-    return float(max(sum(j.length for j in f.joints) for f in hand.fingers))
-
-
-def force_scale(hand: Hand) -> float:
-    """F0, the hand's force scale: max over joints of tau K / L (revolute) or tau K (prismatic); for a
-    tendon-driven finger, its tendon's largest torque T r / L."""
-    L = finger_length(hand)
-    out = []
-    for f in hand.fingers:
-        if f.coupling is not None:
-            out.append(f.coupling.tension * max(f.coupling.pulley_radii) / L)
-        else:
-            out += [j.weight / L if j.type == "R" else j.weight for j in f.joints]
-    return float(max(out))
-
-
-def tendon_offset(finger: Finger) -> float:
-    """MuJoCo's length of a coupled finger's fixed tendon at the open stops, r_p lo_p + r_d lo_d."""
-    (rp, rd) = finger.coupling.pulley_radii
-    return float(rp * finger.lo[0] + rd * finger.lo[1])
-
-
-def servo_commands(hand: Hand, inputs) -> np.ndarray:
-    """MuJoCo ``ctrl`` (n_actuators,) of hand inputs: joint set points as they are; a coupled
-    finger's normalised input u becomes its tendon length r_p lo_p + r_d lo_d + u e_max."""
-    from cagekit.underactuated.tendon import tendon_range
-
-    out = []
-    for f, p in zip(hand.fingers, hand.split_inputs(np.asarray(inputs, dtype=float))):
-        if f.coupling is not None:
-            out.append(tendon_offset(f) + np.asarray(p, dtype=float) * tendon_range(f))
-        else:
-            out.append(np.asarray(p, dtype=float))
-    return np.concatenate(out)
-
-
-def contact_shape(shape: Shape, radius: float) -> Shape:
-    """The object inflated by ``radius`` (its Minkowski sum with a disc): what a zero-thickness link
-    of the energy model must avoid so that a capsule of that radius avoids ``shape``.
-
-    Discs grow by ``radius``; each convex polygon becomes the 2m-gon of its edges pushed out by
-    ``radius`` plus a disc of that radius at each vertex, so the union of primitives is exact.  The
-    kind (and with it the symmetry period) is kept; circles stay circles with a parseable spec.
-    """
-    r = float(radius)
-    if r <= 0:
-        return shape
-    if shape.kind == "circle" and len(shape.discs) == 1 and not shape.polys:
-        return circle(shape.discs[0][2] + r)
-    discs = [(cx, cy, rad + r) for cx, cy, rad in shape.discs]
-    polys = []
-    for p in shape.polys:
-        v = np.asarray(p, dtype=float)
-        m = len(v)
-        out = []
-        for i in range(m):
-            a, b = v[i], v[(i + 1) % m]
-            e = b - a
-            n = np.array([e[1], -e[0]]) / math.hypot(*e)  # outward normal of a counter-clockwise edge
-            out += [a + r * n, b + r * n]
-            discs.append((float(a[0]), float(a[1]), r))
-        polys.append(tuple((float(x), float(y)) for x, y in out))
-    return Shape(shape.kind, f"{shape.spec}+inflated={r:.12g}", discs=tuple(discs), polys=tuple(polys),
-                 rotational=shape.rotational)
 
 
 # --- writer -------------------------------------------------------------------------------------

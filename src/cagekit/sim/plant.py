@@ -33,7 +33,8 @@ import numpy as np
 from cagekit.errors import UserError
 from cagekit.geometry.shapes import Shape, circle
 from cagekit.kinematics.model import Hand
-from cagekit.sim.mjcf import SimParams, finger_length
+from cagekit.sim.params import SimParams
+from cagekit.sim.scales import finger_length
 
 __all__ = ["MujocoPlant"]
 

@@ -2,7 +2,7 @@
 physics (docs: The model, The energy forward model: the object moves along -grad U and settles in a minimum).
 
 Everything is evaluated on demand for the *contact shape* of the simulation (the object inflated
-by the link radius, :func:`cagekit.sim.mjcf.contact_shape`), in the field's metric (x, y, rho beta),
+by the link radius, :func:`cagekit.sim.contact.contact_shape`), in the field's metric (x, y, rho beta),
 rho the contact shape's radius, so that distances in all three coordinates are lengths.  Energies
 are the fast engine's (:func:`cagekit.energy.fast.finger_energy`) *polished* where a finger of a
 fully actuated hand touches the object (tendon-driven fingers have their own engine, exact to
@@ -48,7 +48,7 @@ from cagekit.kinematics.model import Hand
 PATH_TOL = 1e-3
 
 __all__ = ["EnergyProbe", "polish_finger", "Descent", "descend", "is_distinct", "global_minimum", "coarse_field",
-           "pose_distance"]
+           "pose_distance", "stencil_force"]
 
 
 def pose_distance(a, b, rho: float, period: float) -> np.ndarray:
@@ -136,6 +136,22 @@ def _first_order_optimal(gaps, a, theta, lo, w, gap_tol: float = 1e-6, eps: floa
     return bool(res <= 1e-6 * np.linalg.norm(w))
 
 
+def stencil_force(E: np.ndarray, n_axes: int, h: float, size: int) -> np.ndarray:
+    """w = -grad U (size,) from energies at a pose and its stencil, E = [U(q), U(q + h e_0),
+    U(q - h e_0), U(q + h e_1), ...] (1 + 2 n_axes,): central differences of step ``h``, one-sided where
+    one neighbour is undefined (a wall), 0 where both are; components past ``n_axes`` are 0."""
+    w = np.zeros(size)
+    for a in range(n_axes):
+        up, dn = E[1 + 2 * a], E[2 + 2 * a]
+        if np.isfinite(up) and np.isfinite(dn):
+            w[a] = -(up - dn) / (2 * h)
+        elif np.isfinite(up):
+            w[a] = -(up - E[0]) / h
+        elif np.isfinite(dn):
+            w[a] = -(E[0] - dn) / h
+    return w
+
+
 class EnergyProbe:
     """U*(theta, q) of one hand input at arbitrary poses (NaN where the pose is undefined).
 
@@ -206,18 +222,9 @@ class EnergyProbe:
                 q[a] += s * step[a]
                 pts.append(q)
         E = self.energy(np.array(pts))
-        w = np.zeros(3)
         if not np.isfinite(E[0]):
             return np.full(3, np.nan)
-        for a in range(axes):
-            up, dn = E[1 + 2 * a], E[2 + 2 * a]
-            if np.isfinite(up) and np.isfinite(dn):
-                w[a] = -(up - dn) / (2 * h)
-            elif np.isfinite(up):
-                w[a] = -(up - E[0]) / h
-            elif np.isfinite(dn):
-                w[a] = -(E[0] - dn) / h
-        return w
+        return stencil_force(E, axes, h, 3)
 
 
 @dataclass(frozen=True)

@@ -10,12 +10,12 @@ The first motion is the unit displacement (6-D, the field metric) when the objec
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 
 import numpy as np
 
 from cagekit.sim import require_mujoco
-from cagekit.sim.mjcf import SimParams
+from cagekit.sim.params import SimParams
+from cagekit.sim.release import SpatialRelease
 from cagekit.sim.spatial_mjcf import OBJECT_JOINT, joint_name, spatial_finger_length, spatial_hand_mjcf
 
 __all__ = ["SpatialSim", "SpatialRelease", "quat_to_rotvec", "pose_delta"]
@@ -35,24 +35,6 @@ def pose_delta(a, b, rho: float) -> np.ndarray:
     a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
     dr = rotation_vector(rotation_matrix(b[3:]) @ rotation_matrix(a[3:]).T)
     return np.concatenate([b[:3] - a[:3], rho * dr])
-
-
-@dataclass(frozen=True)
-class SpatialRelease:
-    """The object's motion after release: times (m,), poses (m, 6) (position, rotation vector), rested,
-    first_direction (6,) unit (NaN: never moved), contacts (finger-object, at the end), left (the object
-    left the workspace)."""
-
-    times: np.ndarray
-    poses: np.ndarray
-    rested: bool
-    first_direction: np.ndarray
-    contacts: int
-    left: bool
-
-    @property
-    def final(self) -> np.ndarray:
-        return self.poses[-1]
 
 
 class SpatialSim:

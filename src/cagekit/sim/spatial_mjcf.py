@@ -16,7 +16,7 @@ The MuJoCo world is cagekit's hand frame (palm in the plane z = 0, z toward the 
 * **Palm**: the plane z = 0; it and the fingers collide with the object only (the fingers are
   independent in the energy model).
 * **Servos**: a force-limited position servo per joint, limit tau K (the energy weight), gain
-  kp = tau K / deadband, the planar export's damping and armature (:class:`cagekit.sim.mjcf.SimParams`).
+  kp = tau K / deadband, the planar export's damping and armature (:class:`cagekit.sim.params.SimParams`).
   Joints of one shared input (``shared_inputs``) each get a servo, commanded alike.
 * **Object**: a body on three slides (x, y, z) and a ball joint (box or sphere), mass m and inertia m rho^2
   (rho = :attr:`Solid.radius`), the
@@ -32,7 +32,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from cagekit.sim.mjcf import SimParams
+from cagekit.sim.mjcf import _f, _vec
+from cagekit.sim.params import SimParams
 
 __all__ = ["spatial_hand_mjcf", "spatial_finger_length", "spatial_force_scale", "as_chain", "MIN_RADIUS",
            "joint_name", "OBJECT_JOINT"]
@@ -74,14 +75,6 @@ def spatial_finger_length(hand) -> float:
 def spatial_force_scale(hand) -> float:
     L = spatial_finger_length(hand)
     return float(max(j.weight / L if j.type == "R" else j.weight for f in hand.fingers for j in f.joints))
-
-
-def _f(v: float) -> str:
-    return f"{float(v):.10g}"
-
-
-def _vec(*vs) -> str:
-    return " ".join(_f(v) for v in vs)
 
 
 def _quat(R: np.ndarray) -> np.ndarray:

@@ -30,7 +30,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from cagekit.sim.mjcf import SimParams
+from cagekit.sim.params import SimParams
+from cagekit.sim.predict import stencil_force
 
 __all__ = ["SpatialProbe", "run_spatial_experiment", "spatial_summary", "W_MIN"]
 
@@ -91,17 +92,7 @@ class SpatialProbe:
         from cagekit.spatial.field import stencil_poses
 
         st = stencil_poses(np.asarray(pose, dtype=float)[None], h, self.rho)[0]
-        E = self.energy(st)
-        w = np.zeros(6)
-        for k in range(6):
-            up, dn = E[1 + 2 * k], E[2 + 2 * k]
-            if np.isfinite(up) and np.isfinite(dn):
-                w[k] = -(up - dn) / (2 * h)
-            elif np.isfinite(up):
-                w[k] = -(up - E[0]) / h
-            elif np.isfinite(dn):
-                w[k] = -(E[0] - dn) / h
-        return w
+        return stencil_force(self.energy(st), 6, h, 6)
 
 
 def _split_joints(hand, joints):
