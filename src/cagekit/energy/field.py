@@ -20,7 +20,9 @@ from pathlib import Path
 
 import numpy as np
 
-from cagekit.constants import ENERGY_EPS, NBETA_MESSAGE
+from cagekit.energy.fieldbase import FingerEnergies
+from cagekit.energy.gradients import gradient
+from cagekit.energy.grids import PoseGrid, check_nbeta, finger_setpoint_grid, setpoint_grid  # noqa: F401  (re-exports)
 from cagekit.errors import UserError
 from cagekit.geometry.distance import shape_min_y
 from cagekit.geometry.shapes import Shape, parse_object
@@ -29,108 +31,8 @@ from cagekit.kinematics.model import Hand
 __all__ = ["PoseGrid", "EnergyField", "compute_field", "setpoint_grid", "finger_setpoint_grid", "load_field"]
 
 
-
-def check_nbeta(shape: Shape, nbeta: int, source: str = "nbeta") -> None:
-    """Refuse exactly 2 orientations of a rotational (non-circular) object (a :class:`UserError`).
-
-    beta is periodic, so with 2 orientations both neighbours of each one are the other: the central
-    difference in beta is exactly 0 and every 3-D force set is flat (H = 0).
-    """
-    if shape.rotational and math.isfinite(shape.period) and int(nbeta) == 2:
-        raise UserError(NBETA_MESSAGE, source=source)
-
-
-def _array_summary(a) -> str:
-    a = np.asarray(a)
-    if a.size == 0:
-        return "[]"
-    return f"[{float(a.min()):.4g}..{float(a.max()):.4g}]"
-
-
 @dataclass(frozen=True, eq=False)
-class PoseGrid:
-    """A Cartesian grid of object poses: x (nx,), y (ny,), beta (nb,), hand frame."""
-
-    x: np.ndarray
-    y: np.ndarray
-    beta: np.ndarray
-
-    def __repr__(self) -> str:
-        return (f"PoseGrid(shape={self.shape}, x={_array_summary(self.x)}, y={_array_summary(self.y)}, "
-                f"beta={_array_summary(self.beta)})")
-
-    @staticmethod
-    def default(hand: Hand, shape: Shape, nx: int = 25, ny: int = 12, nbeta: int = 6) -> "PoseGrid":
-        """The grid in front of the hand, 25 x 12 positions by default (the design study's is 24 x 12, see
-        the docs' page Planar design study).
-
-        x spans +-(largest |base x| + half a finger length), y spans (0, one finger length]; beta takes
-        ``nbeta`` orientations over one symmetry period (one orientation for circles).
-
-        The default ``nx`` is odd so that x = 0, the mirror axis of a symmetric hand, is a column: with
-        the 24 columns of the dissertation's grid the nearest are at x = +-0.03 (t42f), and a symmetric
-        set point's object settles half a step off the axis.  The scores keep the dissertation's
-        24 x 12: :func:`cagekit.metrics.scores.hand_scores`, ``cagekit metric`` and the planar design
-        study (:func:`cagekit.design.planar.study_grid`) pass their sizes explicitly.
-
-        Raises
-        ------
-        UserError
-            ``nbeta == 2`` for a rotational object (see :func:`check_nbeta`).
-        """
-        check_nbeta(shape, nbeta)
-        reach = max(sum(j.length for j in f.joints) for f in hand.fingers)
-        xw = max(abs(f.base[0]) for f in hand.fingers) + 0.5 * reach
-        x = np.linspace(-xw, xw, nx)
-        y = np.linspace(reach / ny, reach, ny)
-        if shape.rotational and nbeta > 1:
-            beta = np.linspace(0.0, shape.period, nbeta, endpoint=False)
-        else:
-            beta = np.zeros(1)
-        return PoseGrid(x, y, beta)
-
-    @property
-    def shape(self) -> tuple[int, int, int]:
-        """(nx, ny, nb)."""
-        return (len(self.x), len(self.y), len(self.beta))
-
-    @property
-    def size(self) -> int:
-        """Number of poses, nx * ny * nb."""
-        return int(np.prod(self.shape))
-
-    @cached_property
-    def poses(self) -> np.ndarray:
-        """(nx, ny, nb, 3) poses."""
-        X, Y, B = np.meshgrid(self.x, self.y, self.beta, indexing="ij")
-        return np.stack([X, Y, B], axis=-1)
-
-    @property
-    def flat(self) -> np.ndarray:
-        """(nx * ny * nb, 3) poses, C order."""
-        return self.poses.reshape(-1, 3)
-
-    def to_dict(self) -> dict:
-        """The axes as lists (JSON)."""
-        return {"x": self.x.tolist(), "y": self.y.tolist(), "beta": self.beta.tolist()}
-
-
-def finger_setpoint_grid(finger, per_joint: int = 10) -> np.ndarray:
-    """Cartesian product of ``per_joint`` evenly spaced set points over each actuator's range; (S, n).
-
-    An actuator is a joint, or the tendon of a coupled finger (inputs in [0, 1]).
-    """
-    axes = [np.linspace(a, b, per_joint) for a, b in zip(finger.input_lo, finger.input_hi)]
-    return np.array(list(itertools.product(*axes)))
-
-
-def setpoint_grid(hand: Hand, per_joint: int = 10) -> list[np.ndarray]:
-    """Per-finger set-point grids (see :func:`finger_setpoint_grid`)."""
-    return [finger_setpoint_grid(f, per_joint) for f in hand.fingers]
-
-
-@dataclass(frozen=True, eq=False)
-class EnergyField:
+class EnergyField(FingerEnergies):
     """Energies of a hand and an object over a pose grid for a set of actuation inputs.
 
     Attributes
@@ -198,19 +100,8 @@ class EnergyField:
         return np.concatenate([self.finger_displaced[k][idx[:, k]] for k in range(len(self.finger_displaced))],
                               axis=-1)
 
-    @cached_property
-    def defined(self) -> np.ndarray:
-        """(nx, ny, nb) bool: the object overlaps neither the palm nor any open finger."""
-        ok = shape_min_y(self.shape, self.grid.poses) >= -1e-9
-        for e in self.finger_energy:
-            ok &= np.all(np.isfinite(e), axis=0)
-        return ok
-
-    @cached_property
-    def reached(self) -> np.ndarray:
-        """(n_fingers, nx, ny, nb) bool: some input of that finger makes it touch the object."""
-        tol = ENERGY_EPS * max(self.hand.u_max, 1.0)
-        return np.stack([np.nanmax(np.where(np.isfinite(e), e, 0.0), axis=0) > tol for e in self.finger_energy])
+    def _palm_clear(self) -> np.ndarray:
+        return shape_min_y(self.shape, self.grid.poses) >= -1e-9
 
     @cached_property
     def valid(self) -> np.ndarray:
@@ -285,58 +176,6 @@ def load_field(path: str | Path) -> EnergyField:
         version=meta["version"],
         meta=meta.get("meta", {}),
     )
-
-
-def gradient(energy: np.ndarray, grid: PoseGrid, shape: Shape, defined: np.ndarray) -> np.ndarray:
-    """Generalised forces -grad U on the pose grid by finite differences.
-
-    Central differences where both neighbours are defined, one-sided where one is, NaN where
-    neither is (or the pose itself is undefined).  beta is periodic over the symmetry period and
-    scaled by rho.  energy (S, nx, ny, nb) -> (S, nx, ny, nb, 3).
-    """
-    out = np.zeros(energy.shape + (3,))
-    coords = [grid.x, grid.y, shape.radius * grid.beta]
-    for ax in range(3):
-        n = energy.shape[ax + 1]
-        if n < 2:
-            continue
-        periodic = ax == 2 and math.isfinite(shape.period)
-        c = coords[ax]
-        if periodic:
-            h = shape.radius * (shape.period / n)
-            up = np.roll(energy, -1, axis=ax + 1)
-            dn = np.roll(energy, 1, axis=ax + 1)
-            dup = np.roll(defined, -1, axis=ax)
-            ddn = np.roll(defined, 1, axis=ax)
-            hu = hd = h
-        else:
-            h_all = np.diff(c)
-            pad = [(0, 0)] * 4
-            pad_u = list(pad)
-            pad_u[ax + 1] = (0, 1)
-            pad_d = list(pad)
-            pad_d[ax + 1] = (1, 0)
-            up = np.pad(np.take(energy, np.arange(1, n), axis=ax + 1), pad_u, constant_values=np.nan)
-            dn = np.pad(np.take(energy, np.arange(0, n - 1), axis=ax + 1), pad_d, constant_values=np.nan)
-            dpu = [(0, 0)] * 3
-            dpu[ax] = (0, 1)
-            dpd = [(0, 0)] * 3
-            dpd[ax] = (1, 0)
-            dup = np.pad(np.take(defined, np.arange(1, n), axis=ax), dpu, constant_values=False)
-            ddn = np.pad(np.take(defined, np.arange(0, n - 1), axis=ax), dpd, constant_values=False)
-            shp = [1, 1, 1]
-            shp[ax] = n
-            hu = np.append(h_all, np.nan).reshape(shp)
-            hd = np.insert(h_all, 0, np.nan).reshape(shp)
-        both = dup & ddn
-        with np.errstate(invalid="ignore"):
-            central = (up - dn) / (hu + hd)
-            fwd = (up - energy) / hu
-            bwd = (energy - dn) / hd
-        d = np.where(both, central, np.where(dup, fwd, np.where(ddn, bwd, np.nan)))
-        out[..., ax] = -d
-    out[:, ~defined] = np.nan
-    return out
 
 
 def _finger_inputs(hand: Hand, inputs, finger_setpoints):

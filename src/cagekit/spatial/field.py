@@ -31,7 +31,8 @@ from functools import cached_property
 
 import numpy as np
 
-from cagekit.constants import ENERGY_EPS
+from cagekit.energy.fieldbase import FingerEnergies
+from cagekit.energy.gradients import gradient6
 from cagekit.spatial.model import SpatialFinger, SpatialHand
 from cagekit.spatial.objects import Solid, compose_rotvec, cube_orientations, solid_min_z
 
@@ -52,11 +53,7 @@ class Workspace:
                 n_orient: int = 4) -> "Workspace":
         """The grid centred on the palm, raised half a cube side: x, y in [-half_width, half_width],
         z in [s/2, s/2 + height] (s the object's side), ``n_orient`` orientations (one for a sphere)."""
-        nx, ny, nz = n
-        s2 = 0.5 * solid.side
-        orient = cube_orientations(n_orient) if solid.rotational else np.zeros((1, 3))
-        return Workspace(np.linspace(-half_width, half_width, nx), np.linspace(-half_width, half_width, ny),
-                         s2 + np.linspace(0.0, height, nz), orient)
+        return Workspace.centred(solid, n, (half_width, half_width), height, n_orient)
 
     @staticmethod
     def study(solid: Solid, n=(5, 5, 3), height: float = 0.6, n_orient: int = 3,
@@ -64,11 +61,7 @@ class Workspace:
         """The ranking's workspace since 2026-12: the same for every hand (docs: The model, The metrics), centred on the
         palm and raised half a cube side, x, y in [-half_width, half_width] (0.5: the normalised palm of
         the largest built-in hands), ``height`` above the resting layer."""
-        nx, ny, nz = n
-        s2 = 0.5 * solid.side
-        orient = cube_orientations(n_orient) if solid.rotational else np.zeros((1, 3))
-        return Workspace(np.linspace(-half_width, half_width, nx), np.linspace(-half_width, half_width, ny),
-                         s2 + np.linspace(0.0, height, nz), orient)
+        return Workspace.centred(solid, n, (half_width, half_width), height, n_orient)
 
     @staticmethod
     def for_hand(hand: SpatialHand, solid: Solid, n=(5, 5, 3), height: float = 0.6,
@@ -76,11 +69,18 @@ class Workspace:
         """A workspace sized to the hand's own palm (the ranking's before 2026-12; ``workspace="palm"``):
         centred on the palm and raised half a cube side, spanning the palm (x in [-palm_x, palm_x],
         y in [-palm_y, palm_y]) and ``height`` above the resting layer."""
+        return Workspace.centred(solid, n, hand.palm, height, n_orient)
+
+    @staticmethod
+    def centred(solid: Solid, n, half_extents, height: float, n_orient: int) -> "Workspace":
+        """The grid centred on the palm, raised half the object's side: x in [-hx, hx], y in [-hy, hy]
+        (``half_extents`` (hx, hy)), z in [s/2, s/2 + height], ``n`` = (nx, ny, nz) points, ``n_orient``
+        orientations (one for a sphere)."""
         nx, ny, nz = n
         s2 = 0.5 * solid.side
         orient = cube_orientations(n_orient) if solid.rotational else np.zeros((1, 3))
-        px, py = hand.palm
-        return Workspace(np.linspace(-px, px, nx), np.linspace(-py, py, ny), s2 + np.linspace(0.0, height, nz),
+        hx, hy = half_extents
+        return Workspace(np.linspace(-hx, hx, nx), np.linspace(-hy, hy, ny), s2 + np.linspace(0.0, height, nz),
                          orient)
 
     @property
@@ -135,7 +135,7 @@ def finger_inputs(finger: SpatialFinger, per_joint: int = 4, tendon_inputs: int 
 
 
 @dataclass(frozen=True, eq=False)
-class SpatialField:
+class SpatialField(FingerEnergies):
     """Per-finger energies of a spatial hand and one object over a workspace and its gradient stencil.
 
     Attributes
@@ -161,20 +161,11 @@ class SpatialField:
         st = stencil_poses(self.workspace.flat, self.h, self.solid.radius)
         return solid_min_z(self.solid, st) >= -1e-9
 
-    @cached_property
-    def defined(self) -> np.ndarray:
-        """(P, 13) bool: no palm overlap and no open finger overlapping the object."""
-        ok = self.palm_ok.copy()
-        for e in self.finger_energy:
-            ok &= np.all(np.isfinite(e), axis=0)
-        return ok
+    def _palm_clear(self) -> np.ndarray:
+        return self.palm_ok.copy()
 
-    @cached_property
-    def reached(self) -> np.ndarray:
-        """(n_fingers, P) bool: some input of the finger makes it touch the object at the pose."""
-        tol = ENERGY_EPS * max(self.hand.u_max, 1.0)
-        return np.stack([np.max(np.where(np.isfinite(e[:, :, 0]), e[:, :, 0], 0.0), axis=0) > tol
-                         for e in self.finger_energy])
+    def _rest_energy(self, e: np.ndarray) -> np.ndarray:
+        return e[:, :, 0]  # the stencil centre: the workspace pose itself
 
     @cached_property
     def valid(self) -> np.ndarray:
@@ -191,23 +182,6 @@ class SpatialField:
     def finger_gradients(self) -> tuple:
         """Per finger (S_k, P, 6) generalised forces -grad U (rotations scaled by rho; module docstring)."""
         return tuple(gradient6(e, self.defined, self.h) for e in self.finger_energy)
-
-
-def gradient6(energy: np.ndarray, defined: np.ndarray, h: float) -> np.ndarray:
-    """-grad U from stencil energies (S, P, 13) -> (S, P, 6) (see the module docstring)."""
-    S, P, _ = energy.shape
-    out = np.full((S, P, 6), np.nan)
-    e0 = energy[:, :, 0]
-    for k in range(6):
-        up, dn = 1 + 2 * k, 2 + 2 * k
-        du, dd = defined[:, up], defined[:, dn]
-        with np.errstate(invalid="ignore"):
-            central = -(energy[:, :, up] - energy[:, :, dn]) / (2 * h)
-            fwd = -(energy[:, :, up] - e0) / h
-            bwd = -(e0 - energy[:, :, dn]) / h
-        out[:, :, k] = np.where(du & dd, central, np.where(du, fwd, np.where(dd, bwd, np.nan)))
-    out[:, ~defined[:, 0]] = np.nan
-    return out
 
 
 def compute_spatial_field(hand: SpatialHand, solid: Solid, workspace: Workspace | None = None, *,

@@ -44,15 +44,13 @@ import numpy as np
 from scipy import optimize
 
 from cagekit.constants import TOL_CONTACT
-from cagekit.energy.reference import FingerSolution, grid_component, solve_box_program, spread_seeds
+from cagekit.energy.refprogram import (SPATIAL_COARSE, FingerSolution, GapProblem, coarse_axes_through, grid_component,
+                                       solve_box_program, spread_seeds)
 from cagekit.spatial.engine import _base12, _step12, dh_chain, rotation_ctx
 from cagekit.spatial.kernels import segment_solid_gap, to_body3
 from cagekit.spatial.model import SpatialFinger
 
 __all__ = ["FingerSolution", "solve_finger", "link_gaps", "coarse_sizes", "open_component", "tendon_potential"]
-
-_COARSE = {1: (721,), 2: (181, 91), 3: (61, 41, 41), 4: (21, 17, 15, 15)}
-
 
 @nb.njit(cache=True)
 def _cap_gap(ax, ay, az, bx, by, bz, mirror, scene, ctx):
@@ -86,15 +84,13 @@ def coarse_sizes(finger: SpatialFinger) -> tuple[int, ...]:
     Fixed by the number of joints: (721,) for one joint, (181, 91) for two, (61, 41, 41) for three,
     (21, 17, 15, 15) for four, 11 each beyond; used by :func:`coarse_axes` (the set point is added to each).
     """
-    return _COARSE.get(finger.n_joints, (11,) * finger.n_joints)
+    return SPATIAL_COARSE.get(finger.n_joints, (11,) * finger.n_joints)
 
 
 def coarse_axes(finger: SpatialFinger, theta, sizes=None) -> list[np.ndarray]:
     """Uniform axes over the joint ranges with the set point inserted on each."""
     sizes = coarse_sizes(finger) if sizes is None else sizes
-    lo, hi = finger.lo, finger.hi
-    th = np.clip(theta, lo, hi)
-    return [np.unique(np.append(np.linspace(lo[j], hi[j], sizes[j]), th[j])) for j in range(finger.n_joints)]
+    return coarse_axes_through(finger.lo, finger.hi, theta, sizes[:finger.n_joints])
 
 
 def open_component(finger: SpatialFinger, solid, pose, axes, mesh, below) -> np.ndarray:
@@ -104,20 +100,26 @@ def open_component(finger: SpatialFinger, solid, pose, axes, mesh, below) -> np.
     collision-free: every link point moves at most the grid step times the joint's lever
     (:func:`cagekit.spatial.engine.chain_levers`), so gap_a + gap_b >= that suffices.
     """
-    from cagekit.spatial.distance import capsule_gap
     from cagekit.spatial.engine import chain_levers
+
+    gap = _mesh_gaps(finger, solid, pose, mesh)
+    ok = (gap >= -TOL_CONTACT) & below
+    return grid_component(ok, gap, axes, chain_levers(finger))
+
+
+def _mesh_gaps(finger: SpatialFinger, solid, pose, mesh) -> np.ndarray:
+    """The least signed capsule-solid gap of the links at each grid configuration ``mesh`` (..., n) -> (...)."""
+    from cagekit.spatial.distance import capsule_gap
     from cagekit.spatial.fk import finger_segments
 
     segs = finger_segments(finger, mesh)  # (..., 2 n, 2, 3)
     gap = capsule_gap(solid, np.asarray(pose, dtype=float), segs, finger.link_radius)
     seglen = np.linalg.norm(segs[..., 1, :] - segs[..., 0, :], axis=-1)
     collide = np.repeat([j.collide for j in finger.joints], 2)  # two parts per joint
-    gap = np.where((seglen > 0) & collide, gap, np.inf).min(axis=-1)  # zero-length parts are no links
-    ok = (gap >= -TOL_CONTACT) & below
-    return grid_component(ok, gap, axes, chain_levers(finger))
+    return np.where((seglen > 0) & collide, gap, np.inf).min(axis=-1)  # zero-length parts are no links
 
 
-class _Problem:
+class _Problem(GapProblem):
     def __init__(self, finger, solid, pose):
         self.model = dh_chain(finger)
         self.scene = solid.params
@@ -130,12 +132,6 @@ class _Problem:
 
     def gap(self, a) -> float:
         return float(self.gaps(a).min())
-
-    def free(self, a) -> bool:
-        return self.gap(a) >= -TOL_CONTACT
-
-    def path_free(self, a, b, n: int = 64) -> bool:
-        return all(self.free(a + (b - a) * t) for t in np.linspace(0.0, 1.0, n))
 
 
 def solve_finger(finger: SpatialFinger, solid, pose, setpoint, *, starts: int = 6) -> FingerSolution:
@@ -172,19 +168,6 @@ def tendon_potential(finger: SpatialFinger, alpha, inputs) -> np.ndarray:
     return lead + cp.tension * np.maximum(0.0, S - rp * x1 - rd * x2) + 0.5 * kp * x1 ** 2 + 0.5 * kd * x2 ** 2
 
 
-def _free_cells(finger: SpatialFinger, solid, pose, mesh) -> np.ndarray:
-    """Collision-free mask of the grid configurations ``mesh`` (..., n) (capsule gaps, as :func:`open_component`)."""
-    from cagekit.spatial.distance import capsule_gap
-    from cagekit.spatial.fk import finger_segments
-
-    segs = finger_segments(finger, mesh)
-    gap = capsule_gap(solid, np.asarray(pose, dtype=float), segs, finger.link_radius)
-    seglen = np.linalg.norm(segs[..., 1, :] - segs[..., 0, :], axis=-1)
-    collide = np.repeat([j.collide for j in finger.joints], 2)
-    gap = np.where((seglen > 0) & collide, gap, np.inf).min(axis=-1)
-    return gap >= -TOL_CONTACT
-
-
 def _solve_coupled(finger: SpatialFinger, solid, pose, inputs, *, starts: int = 6) -> FingerSolution:
     """Reference solution of one tendon-coupled spatial finger, pose and input (module docstring)."""
     from scipy import ndimage
@@ -213,11 +196,11 @@ def _solve_coupled(finger: SpatialFinger, solid, pose, inputs, *, starts: int = 
 
     # Coarse pass: the lead axes cut at their set points (inserted), the tendon axes over their stops.
     sizes = coarse_sizes(finger)
-    axes = [np.unique(np.append(np.linspace(lo[j], hi[j], sizes[j]), theta[j])) for j in range(nl)]
+    axes = coarse_axes_through(lo, hi, theta, sizes[:nl])  # theta is clipped already
     axes = [a[a <= theta[j]] for j, a in enumerate(axes)]
     axes += [np.linspace(lo[j], hi[j], sizes[j]) for j in range(nl, n)]
     mesh = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1)
-    free = _free_cells(finger, solid, pose, mesh)
+    free = _mesh_gaps(finger, solid, pose, mesh) >= -TOL_CONTACT
     labels, _ = ndimage.label(free, structure=ndimage.generate_binary_structure(n, 1))
     comp = labels == labels[(0,) * n]
 
