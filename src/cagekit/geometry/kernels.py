@@ -209,14 +209,21 @@ def to_body(px, py, x, y, c, s):
     return c * dx + s * dy, -s * dx + c * dy
 
 
+@nb.njit(cache=True, inline="always")
+def _segment_in_body(seg, poses, i):
+    """Segment i of ``seg`` (n, 4) in the body frame of the object at ``poses[i]`` (x, y, beta)."""
+    c = math.cos(poses[i, 2])
+    s = math.sin(poses[i, 2])
+    ax, ay = to_body(seg[i, 0], seg[i, 1], poses[i, 0], poses[i, 1], c, s)
+    bx, by = to_body(seg[i, 2], seg[i, 3], poses[i, 0], poses[i, 1], c, s)
+    return ax, ay, bx, by
+
+
 @nb.njit(cache=True)
 def batch_segment_gap(seg, poses, discs, verts, starts, out):
     """``out[i] = gap(seg[i], shape at poses[i])``; seg (n, 4), poses (n, 3)."""
     for i in range(seg.shape[0]):
-        c = math.cos(poses[i, 2])
-        s = math.sin(poses[i, 2])
-        ax, ay = to_body(seg[i, 0], seg[i, 1], poses[i, 0], poses[i, 1], c, s)
-        bx, by = to_body(seg[i, 2], seg[i, 3], poses[i, 0], poses[i, 1], c, s)
+        ax, ay, bx, by = _segment_in_body(seg, poses, i)
         out[i] = segment_shape_gap(ax, ay, bx, by, discs, verts, starts)
 
 
@@ -224,8 +231,5 @@ def batch_segment_gap(seg, poses, discs, verts, starts, out):
 def batch_segment_dist(seg, poses, discs, verts, starts, out):
     """``out[i] = distance(seg[i], shape at poses[i])``; seg (n, 4), poses (n, 3)."""
     for i in range(seg.shape[0]):
-        c = math.cos(poses[i, 2])
-        s = math.sin(poses[i, 2])
-        ax, ay = to_body(seg[i, 0], seg[i, 1], poses[i, 0], poses[i, 1], c, s)
-        bx, by = to_body(seg[i, 2], seg[i, 3], poses[i, 0], poses[i, 1], c, s)
+        ax, ay, bx, by = _segment_in_body(seg, poses, i)
         out[i] = segment_shape_dist(ax, ay, bx, by, discs, verts, starts)
