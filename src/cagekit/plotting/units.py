@@ -6,12 +6,15 @@ declares its ``units`` (e.g. metres and N m); energies are torque x joint displa
 
 from __future__ import annotations
 
+from cagekit.sim.scales import finger_length
+
 __all__ = ["length_scale", "length_unit", "energy_label"]
 
 
 def length_scale(hand) -> float:
-    """The hand's size: its longest finger's summed link lengths (1 for the normalised built-in hands)."""
-    return float(max(sum(j.length for j in f.joints) for f in hand.fingers))
+    """The hand's size: its longest finger's summed link lengths (1 for the normalised built-in hands),
+    the physics experiments' L (:func:`cagekit.sim.scales.finger_length`)."""
+    return finger_length(hand)
 
 
 def length_unit(hand) -> str:

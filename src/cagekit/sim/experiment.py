@@ -40,7 +40,8 @@ from cagekit.sim.scales import finger_length, force_scale
 from cagekit.sim.predict import (EnergyProbe, coarse_field, descend, global_minimum, is_distinct,
                                  pose_distance)
 
-__all__ = ["Trial", "SimOutcome", "Experiment", "run_experiment", "sample_trial", "summarize", "W_MIN"]
+__all__ = ["Trial", "SimOutcome", "Experiment", "run_experiment", "sample_trial", "summarize", "W_MIN",
+           "percentile_or_none"]
 
 #: Forces below this fraction of F0 predict no motion (no direction to compare).
 W_MIN = 0.01
@@ -228,7 +229,8 @@ def run_experiment(hand: Hand, shape: Shape, frictions=(0.0, 0.2, 0.5, 1.0), tri
     return Experiment(hand, shape, contact, params, [float(m) for m in frictions], seed, out, protocol)
 
 
-def _stat(v, q):
+def percentile_or_none(v, q):
+    """The ``q`` th percentile of the finite values of ``v`` (None and NaN skipped); None when none."""
     v = np.asarray([x for x in v if x is not None and np.isfinite(x)], dtype=float)
     return None if not len(v) else float(np.percentile(v, q))
 
@@ -244,16 +246,16 @@ def summarize(exp: Experiment) -> list[dict]:
         out.append({
             "friction": mu,
             "trials": len(rows),
-            "settle_error_median": _stat([s.settle_error for _, s in dist], 50),
-            "settle_error_p90": _stat([s.settle_error for _, s in dist], 90),
-            "direction_cosine_median": _stat([s.cosine for _, s in moving], 50),
+            "settle_error_median": percentile_or_none([s.settle_error for _, s in dist], 50),
+            "settle_error_p90": percentile_or_none([s.settle_error for _, s in dist], 90),
+            "direction_cosine_median": percentile_or_none([s.cosine for _, s in moving], 50),
             "ejected": int(sum(s.ejected for _, s in rows)),
             "distinct": len(dist),
             "direction_trials": int(sum(np.isfinite(s.cosine) for _, s in moving)),
             "stuck": int(sum(not np.isfinite(s.cosine) for _, s in moving)),
-            "settle_error_global_median": _stat([s.global_error for _, s in dist], 50),
-            "settle_error_median_all": _stat([s.settle_error for _, s in rows], 50),
-            "direction_cosine_median_all": _stat([s.cosine for _, s in rows], 50),
+            "settle_error_global_median": percentile_or_none([s.global_error for _, s in dist], 50),
+            "settle_error_median_all": percentile_or_none([s.settle_error for _, s in rows], 50),
+            "direction_cosine_median_all": percentile_or_none([s.cosine for _, s in rows], 50),
             "ejected_distinct": int(sum(s.ejected for _, s in dist)),
             "rested": int(sum(s.rested for _, s in rows)),
             "max_penetration": float(max(s.penetration for _, s in rows)) if rows else None,

@@ -30,12 +30,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from cagekit.sim.experiment import W_MIN, percentile_or_none
 from cagekit.sim.params import SimParams
 from cagekit.sim.predict import stencil_force
 
 __all__ = ["SpatialProbe", "run_spatial_experiment", "spatial_summary", "W_MIN"]
-
-W_MIN = 0.01
 
 
 def _symmetries(solid) -> np.ndarray:
@@ -233,11 +232,6 @@ def run_spatial_experiment(hand, solid, frictions=(0.0, 0.1, 0.5, 1.0), trials: 
             "trials": [t.to_dict() for t in out]}
 
 
-def _stat(v, q):
-    v = [x for x in v if x is not None and np.isfinite(x)]
-    return None if not v else float(np.percentile(v, q))
-
-
 def spatial_summary(trials, frictions, F0) -> list[dict]:
     """One row per friction, with the planar ``validate`` keys (module docstring)."""
     rows = []
@@ -247,17 +241,17 @@ def spatial_summary(trials, frictions, F0) -> list[dict]:
         moving = [(t, s) for t, s in dist if np.linalg.norm(t.force) > W_MIN * F0]
         rows.append({
             "friction": mu, "trials": len(allr),
-            "settle_error_median": _stat([s["settle_error"] for _, s in dist], 50),
-            "settle_error_p90": _stat([s["settle_error"] for _, s in dist], 90),
-            "direction_cosine_median": _stat([s["cosine"] for _, s in moving], 50),
+            "settle_error_median": percentile_or_none([s["settle_error"] for _, s in dist], 50),
+            "settle_error_p90": percentile_or_none([s["settle_error"] for _, s in dist], 90),
+            "direction_cosine_median": percentile_or_none([s["cosine"] for _, s in moving], 50),
             "ejected": int(sum(s["ejected"] for _, s in allr)),
             "distinct": len(dist),
             "direction_trials": int(sum(s["cosine"] is not None for _, s in moving)),
             "stuck": int(sum(s["cosine"] is None for _, s in moving)),
-            "settle_position_error_median": _stat([s["position_error"] for _, s in dist], 50),
-            "settle_orientation_error_median": _stat([s["orientation_error"] for _, s in dist], 50),
-            "settle_error_median_all": _stat([s["settle_error"] for _, s in allr], 50),
-            "direction_cosine_median_all": _stat([s["cosine"] for _, s in allr], 50),
+            "settle_position_error_median": percentile_or_none([s["position_error"] for _, s in dist], 50),
+            "settle_orientation_error_median": percentile_or_none([s["orientation_error"] for _, s in dist], 50),
+            "settle_error_median_all": percentile_or_none([s["settle_error"] for _, s in allr], 50),
+            "direction_cosine_median_all": percentile_or_none([s["cosine"] for _, s in allr], 50),
             "rested": int(sum(s["rested"] for _, s in allr)),
         })
     return rows
