@@ -23,9 +23,7 @@ def load_passive_config(path: str | None) -> dict:
 
     from cagekit.design.config import read_settings
     from cagekit.errors import UserError
-    from cagekit.underactuated.passive import DEFAULT_RADII, PASSIVE_TABLE, passive_config
-
-    from cagekit.underactuated.passive import PALM_READINGS
+    from cagekit.underactuated.passive_space import DEFAULT_RADII, PALM_READINGS, PASSIVE_TABLE, passive_config
 
     data = read_settings(path, set(_TABLE_KEYS) | {"radii", "palm"})
     palm = data.pop("palm", "half") if data else "half"
@@ -52,7 +50,7 @@ def load_passive_config(path: str | None) -> dict:
 def passive_sweep_designs(config: dict):
     """``(id, params)`` pairs of the passive design table ``config["table"]`` (lists of r_p, r_d, k_p,
     k_d, l_p, p_w values; every combination), for :func:`cagekit.design.sweep.run_sweep`."""
-    from cagekit.underactuated.passive import passive_designs
+    from cagekit.underactuated.passive_space import passive_designs
 
     return passive_designs({k: tuple(v) for k, v in config["table"].items()})
 
@@ -90,7 +88,7 @@ def passive_summary(rows: list[dict], elapsed: float, palm: str | None = None) -
         p = best["params"]
         out["best"] = {k: p[k] for k in ("r_p", "r_d", "k_p", "k_d", "l_p", "l_d", "p_w")}
         if palm is not None:  # the whole palm, finger base to finger base
-            from cagekit.underactuated.passive import palm_width
+            from cagekit.underactuated.passive_space import palm_width
 
             out["best"]["palm_width"] = palm_width(p["p_w"], {"palm": palm})
         out["best"]["c_T"] = best["score"]

@@ -247,6 +247,7 @@ def score_hand(design_id: str, params: dict, hand, config: dict) -> DesignResult
     """H and M_avg of ``hand`` over the study's objects and grids, as a stored result."""
     from cagekit.energy.field import compute_field, setpoint_grid
     from cagekit.geometry.shapes import parse_object
+    from cagekit.metrics.results import normalised_sum
     from cagekit.metrics.scores import field_scores
 
     objs = [parse_object(o) for o in config["objects"]]
@@ -264,16 +265,13 @@ def score_hand(design_id: str, params: dict, hand, config: dict) -> DesignResult
     def mean(values) -> float:
         return float(np.mean(list(values)))
 
-    def per(total: float, n: int) -> float:
-        return total / n if n else 0.0
-
     # Both normalisations, from the same sums: workspace (Q = palm-free poses) and per valid pose.
     both = {"workspace": {"H": mean(r.H_O_workspace for r in scores),
                           "M_avg": mean(r.mean_radius for r in scores),
                           "H_free": mean(r.mean_radius / U for r in scores)},
             "per_valid_pose": {"H": mean(r.H_O_per_valid for r in scores),
-                               "M_avg": mean(per(r.mean_radius * r.Q, r.Q_valid) for r in scores),
-                               "H_free": mean(per(r.mean_radius * r.Q, r.Q_valid) / U for r in scores)}}
+                               "M_avg": mean(normalised_sum(r.mean_radius * r.Q, r.Q_valid) for r in scores),
+                               "H_free": mean(normalised_sum(r.mean_radius * r.Q, r.Q_valid) / U for r in scores)}}
     items = {o.spec: {"H_O": r.H_O_workspace if norm == "workspace" else r.H_O_per_valid, "Q": r.Q_workspace,
                       "Q_valid": r.Q_valid, "H_O_workspace": r.H_O_workspace, "H_O_per_valid": r.H_O_per_valid,
                       "mean_radius": r.mean_radius, "mean_cage_radius": r.mean_cage_radius}

@@ -111,6 +111,16 @@ def _probe(S, counts, Vx, nv, i0, i1, nrm, b, k, dirs, tol, p):
     return best
 
 
+@nb.njit(cache=True, inline="always")
+def _unit_cross(ux, uy, uz, vx, vy, vz):
+    """u x v / |u x v|."""
+    cx = uy * vz - uz * vy
+    cy = uz * vx - ux * vz
+    cz = ux * vy - uy * vx
+    ln = math.sqrt(cx * cx + cy * cy + cz * cz)
+    return cx / ln, cy / ln, cz / ln
+
+
 @nb.njit(cache=True)
 def _line_normals(Vx, i0, i1):
     """(4, 3): two unit normals n1, n2 of the line Vx[i0] Vx[i1], each both ways (n1, -n1, n2, -n2)."""
@@ -123,20 +133,8 @@ def _line_normals(Vx, i0, i1):
         ax_, ay_, az_ = 0.0, 1.0, 0.0
     else:
         ax_, ay_, az_ = 0.0, 0.0, 1.0
-    n1x = uy * az_ - uz * ay_
-    n1y = uz * ax_ - ux * az_
-    n1z = ux * ay_ - uy * ax_
-    ln = math.sqrt(n1x * n1x + n1y * n1y + n1z * n1z)
-    n1x /= ln
-    n1y /= ln
-    n1z /= ln
-    n2x = uy * n1z - uz * n1y
-    n2y = uz * n1x - ux * n1z
-    n2z = ux * n1y - uy * n1x
-    ln = math.sqrt(n2x * n2x + n2y * n2y + n2z * n2z)
-    n2x /= ln
-    n2y /= ln
-    n2z /= ln
+    n1x, n1y, n1z = _unit_cross(ux, uy, uz, ax_, ay_, az_)
+    n2x, n2y, n2z = _unit_cross(ux, uy, uz, n1x, n1y, n1z)
     dirs = np.empty((4, 3))
     for t in range(4):
         sg = 1.0 if t % 2 == 0 else -1.0

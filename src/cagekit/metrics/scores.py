@@ -52,106 +52,17 @@ Conventions (where the dissertation is silent):
 
 from __future__ import annotations
 
-import math
-from dataclasses import dataclass, field
-
 import numpy as np
 
-from cagekit.constants import TOL_CONTACT
 from cagekit.errors import UserError
-from cagekit.metrics.ball import MAXIT, TOL_BALL, inscribed_ball_radius, minkowski_ball_radius_batch
-
-#: Bound on the working buffer of the caging radius (a chunk of poses x (n_inputs + 1) x d floats).
-CHUNK_BYTES = 32 * 2**20
+from cagekit.metrics.radii import (CHUNK_BYTES, _cage_radius, _check_two_fingers, _finger_points,  # noqa: F401
+                                   _finger_vectors, _is_product, _plain_radius, gradient_dims, pose_vector_sets,
+                                   valid_pose_indices)
+from cagekit.metrics.results import (NORMALISATIONS, MetricResult, ObjectScore, check_normalisation,  # noqa: F401
+                                     normalised_sum)
 
 __all__ = ["ObjectScore", "MetricResult", "hand_scores", "field_scores", "gradient_dims", "pose_vector_sets",
            "valid_pose_indices", "mirror_partner", "workspace_size", "NORMALISATIONS"]
-
-#: Score normalisations: divide by the workspace size (default) or by the design's own valid poses.
-NORMALISATIONS = ("workspace", "per_valid_pose")
-
-
-@dataclass(frozen=True, eq=False)
-class ObjectScore:
-    """Scores of one object over its pose grid.
-
-    Attributes
-    ----------
-    object : str
-        The object's spec string.
-    Q : int
-        The normalising count of ``normalisation``: the workspace size (grid poses free of the palm) or,
-        ``per_valid_pose``, the number of valid poses.
-    H_O : float
-        sum_q r_cage(q) / (U_max * Q).
-    mean_radius, mean_cage_radius : float
-        sum_q r(q) / Q and sum_q r_cage(q) / Q (0 at unreachable poses).
-    radius, cage_radius : (nx, ny, nb) float
-        r(q) and r_cage(q) on the grid; NaN at invalid poses.
-    dims : int
-        Dimension of the gradient vectors (2 for circles, 3 otherwise).
-    Q_valid, Q_workspace : int
-        Valid poses (reached by every finger) and palm-free poses of the grid.
-    H_O_per_valid, H_O_workspace : float
-        H_O under each normalisation (one of them equals ``H_O``).
-    normalisation : str
-        ``"workspace"`` or ``"per_valid_pose"``.
-    """
-
-    object: str
-    Q: int
-    H_O: float
-    mean_radius: float
-    mean_cage_radius: float
-    radius: np.ndarray = field(repr=False)
-    cage_radius: np.ndarray = field(repr=False)
-    dims: int = 3
-    grid: object = field(default=None, repr=False)
-    Q_valid: int = 0
-    Q_workspace: int = 0
-    H_O_per_valid: float = 0.0
-    H_O_workspace: float = 0.0
-    normalisation: str = "workspace"
-
-    def to_dict(self, spec: str | None = None) -> dict:
-        """The JSON item ``{"object", "H_O", "Q", "mean_radius", "mean_cage_radius", "Q_valid", "Q_workspace",
-        "H_O_per_valid", "H_O_workspace", "normalisation"}``."""
-        return {"object": self.object if spec is None else spec, "H_O": float(self.H_O), "Q": int(self.Q),
-                "mean_radius": float(self.mean_radius), "mean_cage_radius": float(self.mean_cage_radius),
-                "Q_valid": int(self.Q_valid), "Q_workspace": int(self.Q_workspace),
-                "H_O_per_valid": float(self.H_O_per_valid), "H_O_workspace": float(self.H_O_workspace),
-                "normalisation": self.normalisation}
-
-
-@dataclass(frozen=True, eq=False)
-class MetricResult:
-    """Scores of a hand over a set of objects (see the module docstring)."""
-
-    hand: str
-    U_max: float
-    H: float
-    M_avg: float
-    objects: tuple
-    per_joint: int | None = None
-    containment: bool = False
-    normalisation: str = "workspace"
-
-    def to_dict(self, specs=None) -> dict:
-        """The ``cagekit metric --json`` contract; ``specs`` replaces the object strings (e.g. as typed)."""
-        specs = [None] * len(self.objects) if specs is None else list(specs)
-        return {"H": float(self.H), "M_avg": float(self.M_avg), "U_max": float(self.U_max),
-                "normalisation": self.normalisation, "containment": bool(self.containment),
-                "objects": [o.to_dict(s) for o, s in zip(self.objects, specs)]}
-
-
-def gradient_dims(shape, grid) -> int:
-    """3 for a rotational object on a grid with several orientations, else 2 (see module docstring)."""
-    return 3 if (shape.rotational and len(grid.beta) > 1) else 2
-
-
-def valid_pose_indices(field) -> np.ndarray:
-    """Flat (C-order) indices of the valid poses of ``field``."""
-    return np.flatnonzero(field.valid.ravel())
 
 
 def workspace_size(shape, grid) -> int:
@@ -160,162 +71,6 @@ def workspace_size(shape, grid) -> int:
     from cagekit.geometry.distance import shape_min_y
 
     return int(np.count_nonzero(shape_min_y(shape, grid.poses) >= -1e-9))
-
-
-def check_normalisation(normalisation: str) -> str:
-    """``normalisation`` if it is one of :data:`NORMALISATIONS`, else a :class:`UserError`."""
-    if normalisation not in NORMALISATIONS:
-        raise UserError(f"unknown normalisation {normalisation!r}; allowed: {', '.join(NORMALISATIONS)}",
-                        source="normalisation")
-    return normalisation
-
-
-def _finger_vectors(field, idx: np.ndarray, d: int, rotation: str = "rho") -> list[np.ndarray]:
-    """Per finger (S_k, Q, d) gradient vectors at the poses ``idx``; NaN -> 0 (flat, radius 0).
-
-    ``rotation="raw"`` makes the third component the raw torque -dU/dbeta (the field stores it over rho).
-    """
-    out = []
-    for g in field.finger_gradients:
-        v = g.reshape(g.shape[0], -1, 3)[:, idx, :d]
-        v = np.nan_to_num(v, nan=0.0, posinf=0.0, neginf=0.0)
-        if rotation == "raw" and d == 3:
-            v = v.copy()
-            v[..., 2] *= field.shape.radius
-        out.append(np.ascontiguousarray(v))
-    return out
-
-
-def _finger_points(field, idx: np.ndarray) -> list[np.ndarray]:
-    """Per finger (S_k, Q, n_k + 1, 2) displaced joint points at the poses ``idx``."""
-    from cagekit.kinematics.fk import finger_points
-
-    if field.finger_displaced is None:
-        raise ValueError("the caging radius needs the displaced configurations: compute_field(..., displaced=True)")
-    out = []
-    for f, disp in zip(field.hand.fingers, field.finger_displaced):
-        a = disp.reshape(disp.shape[0], -1, f.n_joints)[:, idx]
-        out.append(np.ascontiguousarray(finger_points(f, a)))
-    return out
-
-
-def _is_product(field) -> bool:
-    """Whether the hand inputs are every combination of the fingers' set points, each once."""
-    sizes = [len(s) for s in field.finger_setpoints]
-    n = math.prod(sizes)
-    idx = field.index
-    if len(idx) != n or np.any(idx < 0) or np.any(idx >= np.array(sizes)):
-        return False
-    # a mixed-radix code per row: all n codes distinct <=> all rows distinct (O(n), no sort)
-    code = np.ravel_multi_index(tuple(idx.T), sizes)
-    return bool(np.all(np.bincount(code, minlength=n) == 1))
-
-
-def _plain_radius(field, vecs: list[np.ndarray]) -> np.ndarray:
-    """r(q) at the selected poses, from the per-finger vectors (S_k, Q, d)."""
-    Q = vecs[0].shape[1]
-    if Q == 0:
-        return np.zeros(0)
-    if _is_product(field):
-        return minkowski_ball_radius_batch([np.swapaxes(v, 0, 1) for v in vecs])
-    from cagekit.metrics.ball import inscribed_ball_radius_batch
-
-    out = np.empty(Q)
-    step = max(1, 2_000_000 // max(1, field.n_inputs))  # bound the (chunk, n_inputs, d) buffer
-    for q0 in range(0, Q, step):
-        sl = slice(q0, q0 + step)
-        pts = sum(v[field.index[:, k], sl] for k, v in enumerate(vecs))  # (n, chunk, d)
-        out[sl] = inscribed_ball_radius_batch(np.swapaxes(pts, 0, 1))
-    return out
-
-
-def _check_two_fingers(hand):
-    if len(hand.fingers) != 2:
-        raise UserError(f"the caging manipulability needs a two-finger hand (the grasp polygon is defined for two "
-                        f"fingers); {hand.name!r} has {len(hand.fingers)}")
-
-
-def _cage_radius(field, vecs, pts, poses, containment: bool, merge: bool | None = None) -> np.ndarray:
-    """r_cage at the selected poses: compiled cage-scaled sets, a chunk of poses at a time, then radii.
-
-    ``merge`` (default: for hands whose inputs are every pair of finger set points): evaluate one pair per
-    pair of finger-state classes (:func:`cagekit.metrics.cagesets.cage_points_product_kernel`), the same
-    hull as every pair.
-    """
-    from cagekit.metrics import cagesets
-    from cagekit.metrics.kernels import batch_radius
-
-    if merge is None:
-        merge = _is_product(field)
-
-    Q = poses.shape[0]
-    out = np.empty(Q)
-    if Q == 0:
-        return out
-    index = np.ascontiguousarray(field.index, dtype=np.int64)
-    n, d = len(index), vecs[0].shape[2]
-    chunk = int(max(1, min(Q, CHUNK_BYTES // ((n + 1) * d * 8))))
-    buf = np.empty((chunk, 1, n + 1, d))
-    counts = np.empty((chunk, 1), dtype=np.int64)
-    poses = np.ascontiguousarray(poses)
-    status = np.empty(chunk, dtype=np.int64)
-    for q0 in range(0, Q, chunk):
-        m = min(chunk, Q - q0)
-        if merge:
-            cagesets.cage_points_product_kernel(vecs[0], vecs[1], pts[0], pts[1], poses, q0, float(field.shape.min_width),
-                                               bool(containment), TOL_CONTACT, buf[:m], counts[:m])
-        else:
-            cagesets.cage_points_kernel(vecs[0], vecs[1], pts[0], pts[1], index, poses, q0,
-                                       float(field.shape.min_width), bool(containment), TOL_CONTACT, buf[:m],
-                                       counts[:m])
-        batch_radius(buf[:m], counts[:m], TOL_BALL, MAXIT, out[q0:q0 + m], status[:m])
-        for k in np.flatnonzero(status[:m] != 0):  # rare: the refinement gave up; qhull on the same set
-            out[q0 + k] = inscribed_ball_radius(buf[k, 0, :counts[k, 0]])
-    return out
-
-
-def _explicit_sets(field, vecs, pts, poses, q: int, containment: bool):
-    """(plain (n, d), scaled (n, d), strengths (n,)) at the q-th selected pose."""
-    from cagekit.metrics.strength import cage_strength_kernel
-
-    index = np.ascontiguousarray(field.index, dtype=np.int64)
-    s = np.empty((len(index), 1))
-    cage_strength_kernel(np.ascontiguousarray(pts[0][:, q:q + 1]), np.ascontiguousarray(pts[1][:, q:q + 1]),
-                                 index, np.ascontiguousarray(poses[q:q + 1]), float(field.shape.min_width),
-                                 bool(containment), TOL_CONTACT, s)
-    plain = vecs[0][index[:, 0], q] + vecs[1][index[:, 1], q]
-    return plain, s[:, 0:1] * plain, s[:, 0]
-
-
-def pose_vector_sets(field, pose_index, containment: bool = False):
-    """The vector sets at one grid pose, for figures and checks.
-
-    Parameters
-    ----------
-    field : EnergyField
-        Computed with ``displaced=True``.
-    pose_index : (int, int, int)
-        Grid index (ix, iy, ib) of a valid pose.
-
-    Returns
-    -------
-    plain : (n_inputs, d) float
-        w_theta = -grad U for every hand input.
-    scaled : (n_inputs, d) float
-        s_theta * w_theta.
-    strength : (n_inputs,) float
-        Cage strength s_theta of each input's displaced configuration.
-    """
-    _check_two_fingers(field.hand)
-    flat = int(np.ravel_multi_index(tuple(int(i) for i in pose_index), field.grid.shape))
-    if not field.valid.ravel()[flat]:
-        raise ValueError(f"pose {tuple(pose_index)} is not a valid pose of this field")
-    d = gradient_dims(field.shape, field.grid)
-    idx = np.array([flat])
-    vecs = _finger_vectors(field, idx, d)
-    pts = _finger_points(field, idx)
-    poses = field.grid.flat[idx]
-    return _explicit_sets(field, vecs, pts, poses, 0, containment)
 
 
 def mirror_partner(field) -> np.ndarray | None:
@@ -405,14 +160,11 @@ def field_scores(field, *, containment: bool = False, u_max: float | None = None
     src = float(cage[idx].sum())
     Q_ws = workspace_size(field.shape, grid)
 
-    def per(total: float, n: int) -> float:
-        return total / n if n else 0.0
-
-    h_valid = per(src, Q) / U if U > 0 else 0.0
-    h_ws = per(src, Q_ws) / U if U > 0 else 0.0
+    h_valid = normalised_sum(src, Q) / U if U > 0 else 0.0
+    h_ws = normalised_sum(src, Q_ws) / U if U > 0 else 0.0
     n = Q_ws if normalisation == "workspace" else Q
-    return ObjectScore(field.shape.spec, n, h_ws if normalisation == "workspace" else h_valid, per(sr, n),
-                       per(src, n), radius.reshape(grid.shape), cage.reshape(grid.shape), d, grid,
+    return ObjectScore(field.shape.spec, n, h_ws if normalisation == "workspace" else h_valid, normalised_sum(sr, n),
+                       normalised_sum(src, n), radius.reshape(grid.shape), cage.reshape(grid.shape), d, grid,
                        Q_valid=Q, Q_workspace=Q_ws, H_O_per_valid=h_valid, H_O_workspace=h_ws,
                        normalisation=normalisation)
 

@@ -3,7 +3,8 @@
 * :mod:`~cagekit.underactuated.tendon`: free swing, tendon excursion, the unobstructed rest,
   constructors of coupled fingers and passive hands;
 * :mod:`~cagekit.underactuated.closing`: closing along the free-swing path until first contact;
-* :mod:`~cagekit.underactuated.passive`: the passive-caging score c_T and the 40,000-design space;
+* :mod:`~cagekit.underactuated.passive`: the passive-caging score c_T (its design space in
+  :mod:`~cagekit.underactuated.passive_space`, its kernels in ``passive_contact`` and ``passive_cage``);
 * :mod:`~cagekit.underactuated.energy`: the energy model of coupled fingers (fast and reference);
 * :mod:`~cagekit.underactuated.cagespace`: caging configurations and the caged object-contact space;
 * :mod:`~cagekit.underactuated.casestudy`: a tendon finger closing against a static thumb.
