@@ -30,6 +30,8 @@ import numba as nb
 from cagekit.metrics.radius2 import radius2
 from cagekit.metrics.radius3 import radius3
 from cagekit.metrics.support import FAIL, OK  # noqa: F401  (the status codes of batch_radius)
+# The name docs/design.md gives the merged-pair kernel (it lives in :mod:`cagekit.metrics.cagesets`).
+from cagekit.metrics.cagesets import cage_points_product_kernel  # noqa: F401
 
 
 @nb.njit(cache=True)
