@@ -38,8 +38,26 @@ from cagekit.sim.params import SimParams
 from cagekit.sim.release import Release
 from cagekit.sim.scales import finger_length, servo_commands
 
-__all__ = ["HandSim", "Release"]
+__all__ = ["HandSim", "Release", "ramp_servos"]
 
+
+
+def ramp_servos(run, data, acts, target, dofs, units, ramp: float, max_time: float, chunk: float,
+                still: float) -> float:
+    """Ramp the servo commands ``data.ctrl[acts]`` linearly to ``target`` over ``ramp`` seconds,
+    stepping ``run(chunk)``, until the fingers stop (speeds of ``dofs``, in ``units`` (rad or L) per
+    second, below ``still`` for 0.05 s after the ramp) or ``max_time``.  Returns the time."""
+    c0 = data.ctrl[acts].copy()
+    t, calm = 0.0, 0.0
+    while t < max_time:
+        data.ctrl[acts] = c0 + (target - c0) * min(1.0, (t + chunk) / ramp)
+        run(chunk)
+        t += chunk
+        v = np.abs(data.qvel[dofs]) / units
+        calm = calm + chunk if np.max(v) < still else 0.0
+        if t >= ramp and calm >= 0.05:
+            break
+    return t
 
 
 class HandSim:
@@ -162,19 +180,9 @@ class HandSim:
         d = self.data
         pose = self.object_pose()
         self._hold(True)
-        c0 = d.ctrl[self.act_ids].copy()
-        c1 = servo_commands(self.hand, setpoint)
-        ramp = max(self.params.close_time, chunk)
-        t, calm = 0.0, 0.0
-        while t < max_time:
-            d.ctrl[self.act_ids] = c0 + (c1 - c0) * min(1.0, (t + chunk) / ramp)
-            self._run(chunk)
-            t += chunk
-            v = np.abs(d.qvel[self.finger_dadr])
-            v = v / np.where([self._is_slide(i) for i in range(len(v))], self.L, 1.0)
-            calm = calm + chunk if np.max(v) < still else 0.0
-            if t >= ramp and calm >= 0.05:
-                break
+        units = np.where([self._is_slide(i) for i in range(len(self.finger_dadr))], self.L, 1.0)
+        t = ramp_servos(self._run, d, self.act_ids, servo_commands(self.hand, setpoint), self.finger_dadr, units,
+                        max(self.params.close_time, chunk), max_time, chunk, still)
         self._hold(False)
         d.qpos[self.obj_qadr] = pose  # undo the (sub-nanometre) drift of the held object
         d.qvel[self.obj_dadr] = 0.0

@@ -14,6 +14,7 @@ from __future__ import annotations
 import numpy as np
 
 from cagekit.sim import require_mujoco
+from cagekit.sim.engine import ramp_servos
 from cagekit.sim.params import SimParams
 from cagekit.sim.release import SpatialRelease
 from cagekit.sim.spatial_mjcf import OBJECT_JOINT, joint_name, spatial_finger_length, spatial_hand_mjcf
@@ -104,18 +105,9 @@ class SpatialSim:
         d = self.data
         pose = self.object_pose()
         d.eq_active[self.hold_id] = 1
-        c0 = d.ctrl[self.acts].copy()
-        c1 = np.asarray(joints, dtype=float)
-        ramp = max(self.params.close_time, chunk)
-        t = calm = 0.0
-        while t < max_time:
-            d.ctrl[self.acts] = c0 + (c1 - c0) * min(1.0, (t + chunk) / ramp)
-            self._run(chunk)
-            t += chunk
-            v = np.abs(d.qvel[self.dadr]) / np.where(self.slide, self.L, 1.0)
-            calm = calm + chunk if np.max(v) < still else 0.0
-            if t >= ramp and calm >= 0.05:
-                break
+        t = ramp_servos(self._run, d, self.acts, np.asarray(joints, dtype=float), self.dadr,
+                        np.where(self.slide, self.L, 1.0), max(self.params.close_time, chunk), max_time, chunk,
+                        still)
         d.eq_active[self.hold_id] = 0
         self.place_object(pose)
         return t
