@@ -16,49 +16,82 @@ import numba as nb
 import numpy as np
 
 from cagekit.constants import TOL_CONTACT
+from cagekit.energy.jointgrids import joint_grid
 from cagekit.geometry.kernels import point_segment_dist, segment_shape_gap, to_body
 from cagekit.kinematics.fk import chain_step
 
 __all__ = ["config_gap", "config_free", "free_grid", "joint_grids"]
 
 
+@nb.njit(cache=True, inline="always")
+def body_link(x, y, nx, ny, sign, px, py, c, s):
+    """The link from (x, y) to (nx, ny) (right-finger hand frame; mirrored by ``sign``) in the body frame of the
+    object at (px, py) with cos/sin of beta = (c, s): (ax, ay, bx, by)."""
+    ax, ay = to_body(sign * x, y, px, py, c, s)
+    bx, by = to_body(sign * nx, ny, px, py, c, s)
+    return ax, ay, bx, by
+
+
+@nb.njit(cache=True, inline="always")
+def _level_link(j, a, p, bx0, by0, bpsi, palm, types, lengths, angles, sign, px, py, c, s):
+    """Joint j at ``a`` after prefix p of a level-by-level walk: the link end and frame angle (right-finger
+    hand frame) and the link in the body frame, (nx, ny, psi, ax, ay, bx, by)."""
+    x = bx0[p]
+    y = by0[p]
+    nx, ny, psi, _ = chain_step(j, a, x, y, bpsi[p], palm, types, lengths, angles)
+    ax, ay, bx, by = body_link(x, y, nx, ny, sign, px, py, c, s)
+    return nx, ny, psi, ax, ay, bx, by
+
+
+@nb.njit(cache=True, inline="always")
+def _start_level(base_r, bx0, by0, bpsi):
+    """The walk's single empty prefix: the finger base, frame angle 0."""
+    bx0[0] = base_r[0]
+    by0[0] = base_r[1]
+    bpsi[0] = 0.0
+
+
+@nb.njit(cache=True, inline="always")
+def _store(idx, nx, ny, psi, bx1, by1, bpsi1):
+    bx1[idx] = nx
+    by1[idx] = ny
+    bpsi1[idx] = psi
+
+
+@nb.njit(cache=True, inline="always")
+def _next_level(cnt, bx0, by0, bpsi, bx1, by1, bpsi1):
+    """The level just written becomes the next level's prefixes (first ``cnt`` entries)."""
+    for i in range(cnt):
+        bx0[i] = bx1[i]
+        by0[i] = by1[i]
+        bpsi[i] = bpsi1[i]
+
+
 @nb.njit(cache=True)
 def config_gap(alpha, types, lengths, angles, base_r, sign, discs, verts, starts, px, py, c, s):
     """Smallest signed gap between any link of configuration ``alpha`` and the object at
     (px, py) with cos/sin of beta = (c, s).  Also returns nothing else: a float."""
-    n = alpha.shape[0]
-    psi = 0.0
-    palm = True
-    x = base_r[0]
-    y = base_r[1]
+    x, y, psi, palm = base_r[0], base_r[1], 0.0, True
     g = np.inf
-    for j in range(n):
+    for j in range(alpha.shape[0]):
         nx, ny, psi, palm = chain_step(j, alpha[j], x, y, psi, palm, types, lengths, angles)
-        ax, ay = to_body(sign * x, y, px, py, c, s)
-        bx, by = to_body(sign * nx, ny, px, py, c, s)
+        ax, ay, bx, by = body_link(x, y, nx, ny, sign, px, py, c, s)
         gj = segment_shape_gap(ax, ay, bx, by, discs, verts, starts)
         if gj < g:
             g = gj
-        x = nx
-        y = ny
+        x, y = nx, ny
     return g
 
 
 @nb.njit(cache=True)
 def link_gaps(alpha, types, lengths, angles, base_r, sign, discs, verts, starts, px, py, c, s, out):
     """Per-link signed gaps of configuration ``alpha``; out (n,)."""
-    n = alpha.shape[0]
-    psi = 0.0
-    palm = True
-    x = base_r[0]
-    y = base_r[1]
-    for j in range(n):
+    x, y, psi, palm = base_r[0], base_r[1], 0.0, True
+    for j in range(alpha.shape[0]):
         nx, ny, psi, palm = chain_step(j, alpha[j], x, y, psi, palm, types, lengths, angles)
-        ax, ay = to_body(sign * x, y, px, py, c, s)
-        bx, by = to_body(sign * nx, ny, px, py, c, s)
+        ax, ay, bx, by = body_link(x, y, nx, ny, sign, px, py, c, s)
         out[j] = segment_shape_gap(ax, ay, bx, by, discs, verts, starts)
-        x = nx
-        y = ny
+        x, y = nx, ny
 
 
 @nb.njit(cache=True, inline="always")
@@ -97,12 +130,10 @@ def gap_grid(G, sizes, types, lengths, angles, base_r, sign, discs, verts, start
     for j in range(n - 1, -1, -1):
         ext = lengths[j] if types[j] == 0 else max(abs(G[j, 0]), abs(G[j, sizes[j] - 1]))
         rest[j] = rest[j + 1] + ext
-    cnt = 1
-    bx0[0] = base_r[0]
-    by0[0] = base_r[1]
-    bpsi[0] = 0.0
+    _start_level(base_r, bx0, by0, bpsi)
     g0[0] = np.inf
     far0[0] = False
+    cnt = 1
     palm = True
     for j in range(n):
         N = sizes[j]
@@ -113,26 +144,19 @@ def gap_grid(G, sizes, types, lengths, angles, base_r, sign, discs, verts, start
                     gap[idx] = g0[p]
                     far1[idx] = far0[p]
                     continue
-                x = bx0[p]
-                y = by0[p]
-                nx, ny, psi, _ = chain_step(j, G[j, k], x, y, bpsi[p], palm, types, lengths, angles)
-                ax, ay = to_body(sign * x, y, px, py, c, s)
-                qx, qy = to_body(sign * nx, ny, px, py, c, s)
+                nx, ny, psi, ax, ay, qx, qy = _level_link(j, G[j, k], p, bx0, by0, bpsi, palm, types, lengths, angles,
+                                                          sign, px, py, c, s)
                 g = min(g0[p], segment_gap_lb(ax, ay, qx, qy, rho, discs, verts, starts))
                 dq = math.sqrt(qx * qx + qy * qy) - rest[j + 1] - rho
                 far1[idx] = dq > 0.0
                 if dq > 0.0 and dq < g:
                     g = dq
                 gap[idx] = g
-                bx1[idx] = nx
-                by1[idx] = ny
-                bpsi1[idx] = psi
+                _store(idx, nx, ny, psi, bx1, by1, bpsi1)
         cnt *= N
         palm = palm and types[j] == 1
+        _next_level(cnt, bx0, by0, bpsi, bx1, by1, bpsi1)
         for i in range(cnt):
-            bx0[i] = bx1[i]
-            by0[i] = by1[i]
-            bpsi[i] = bpsi1[i]
             g0[i] = gap[i]
             far0[i] = far1[i]
 
@@ -147,20 +171,20 @@ def chain_levers(finger) -> np.ndarray:
 @nb.njit(cache=True)
 def config_free(alpha, types, lengths, angles, base_r, sign, discs, verts, starts, px, py, c, s):
     """No link of configuration ``alpha`` overlaps the object (touching allowed)."""
-    rho = shape_rho(discs, verts)
-    n = alpha.shape[0]
-    psi = 0.0
-    palm = True
-    x = base_r[0]
-    y = base_r[1]
-    for j in range(n):
+    return config_free_rho(alpha, types, lengths, angles, base_r, sign, discs, verts, starts, px, py, c, s,
+                           shape_rho(discs, verts))
+
+
+@nb.njit(cache=True, inline="always")
+def config_free_rho(alpha, types, lengths, angles, base_r, sign, discs, verts, starts, px, py, c, s, rho):
+    """:func:`config_free` with the shape's bounding radius ``rho`` (:func:`shape_rho`) given."""
+    x, y, psi, palm = base_r[0], base_r[1], 0.0, True
+    for j in range(alpha.shape[0]):
         nx, ny, psi, palm = chain_step(j, alpha[j], x, y, psi, palm, types, lengths, angles)
-        ax, ay = to_body(sign * x, y, px, py, c, s)
-        bx, by = to_body(sign * nx, ny, px, py, c, s)
+        ax, ay, bx, by = body_link(x, y, nx, ny, sign, px, py, c, s)
         if not segment_free(ax, ay, bx, by, rho, discs, verts, starts):
             return False
-        x = nx
-        y = ny
+        x, y = nx, ny
     return True
 
 
@@ -186,11 +210,9 @@ def free_grid(G, sizes, types, lengths, angles, base_r, sign, discs, verts, star
     """
     n = sizes.shape[0]
     rho = shape_rho(discs, verts)
-    cnt = 1
-    bx0[0] = base_r[0]
-    by0[0] = base_r[1]
-    bpsi[0] = 0.0
+    _start_level(base_r, bx0, by0, bpsi)
     ok0[0] = True
+    cnt = 1
     palm = True
     for j in range(n):
         N = sizes[j]
@@ -200,29 +222,20 @@ def free_grid(G, sizes, types, lengths, angles, base_r, sign, discs, verts, star
                 if not ok0[p]:
                     free[idx] = False
                     continue
-                x = bx0[p]
-                y = by0[p]
-                nx, ny, psi, _ = chain_step(j, G[j, k], x, y, bpsi[p], palm, types, lengths, angles)
-                ax, ay = to_body(sign * x, y, px, py, c, s)
-                qx, qy = to_body(sign * nx, ny, px, py, c, s)
+                nx, ny, psi, ax, ay, qx, qy = _level_link(j, G[j, k], p, bx0, by0, bpsi, palm, types, lengths, angles,
+                                                          sign, px, py, c, s)
                 free[idx] = segment_free(ax, ay, qx, qy, rho, discs, verts, starts)
-                bx1[idx] = nx
-                by1[idx] = ny
-                bpsi1[idx] = psi
+                _store(idx, nx, ny, psi, bx1, by1, bpsi1)
         cnt *= N
         palm = palm and types[j] == 1
         # Next level reads this level's state: swap by copying (buffers are small).
+        _next_level(cnt, bx0, by0, bpsi, bx1, by1, bpsi1)
         for i in range(cnt):
-            bx0[i] = bx1[i]
-            by0[i] = by1[i]
-            bpsi[i] = bpsi1[i]
             ok0[i] = free[i]
 
 
 def joint_grids(lo: np.ndarray, hi: np.ndarray, sizes) -> tuple[np.ndarray, np.ndarray]:
-    """Uniform joint grids including both hard stops (one definition: the engine's)."""
-    from cagekit.energy.engine import joint_grid
-
+    """Uniform joint grids including both hard stops (:func:`cagekit.energy.jointgrids.joint_grid`)."""
     return joint_grid(lo, hi, sizes)
 
 

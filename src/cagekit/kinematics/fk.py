@@ -8,6 +8,7 @@ import numba as nb
 import numpy as np
 
 from cagekit.kinematics.model import Finger, Hand
+from cagekit.kinematics.tendon import unobstructed
 
 __all__ = ["finger_points", "hand_points"]
 
@@ -61,7 +62,7 @@ def finger_points(finger: Finger, alpha) -> np.ndarray:
 
     A coupled (tendon-driven) finger also takes its input (..., 1), the normalised tendon set
     point: the points are then those of its commanded pose, the unobstructed rest
-    (:func:`cagekit.underactuated.tendon.unobstructed`), as a fully actuated finger's set point is
+    (:func:`cagekit.kinematics.tendon.unobstructed`), as a fully actuated finger's set point is
     its commanded pose.
 
     Returns
@@ -71,8 +72,6 @@ def finger_points(finger: Finger, alpha) -> np.ndarray:
     """
     a = np.asarray(alpha, dtype=float)
     if finger.coupling is not None and a.shape[-1] == 1:
-        from cagekit.underactuated.tendon import unobstructed
-
         a = unobstructed(finger, a[..., 0])
     if a.shape[-1] != finger.n_joints:
         raise ValueError(f"alpha has {a.shape[-1]} joints, the finger has {finger.n_joints}")

@@ -25,6 +25,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from cagekit.constants import DEFAULT_PINION_RADIUS
+from cagekit.kinematics.tendon import motor_weight
 
 __all__ = ["Joint", "Coupling", "Finger", "Hand"]
 
@@ -86,7 +87,7 @@ class Coupling:
     excursion ``e = r_p theta_p + r_d theta_d``; each joint has a torsion spring at rest at its open
     stop.  A back-drivable motor pulls the tendon with at most ``tension`` (its torque over the spool
     radius, tau K in the notation of the documentation (The model, The energy forward model)).  The physics is in
-    :mod:`cagekit.underactuated`.
+    :mod:`cagekit.kinematics.tendon` and :mod:`cagekit.energy.tendon`.
 
     Attributes
     ----------
@@ -222,8 +223,6 @@ class Finger(ChainArrays):
         For a coupled finger, the motor's: tension times the full tendon travel (its input span).
         """
         if self.coupling is not None:
-            from cagekit.underactuated.tendon import motor_weight
-
             return float(motor_weight(self))
         return float(np.sum(self.weights * (self.hi - self.lo)))
 

@@ -1,4 +1,5 @@
-"""The fast engine and forward kinematics of general spatial chains (:mod:`cagekit.spatial.chain`).
+"""The fast engine and forward kinematics of general spatial chains (:mod:`cagekit.spatial.chain`), and the joint-grid
+sizing of every spatial finger (:func:`default_sizes`, re-exported by :mod:`cagekit.spatial.engine`).
 
 The shared algorithm of :mod:`cagekit.energy.engine` bound to :class:`JointChain` (the compiled arrays of
 a :class:`~cagekit.spatial.chain.ChainFinger`) against the solids of :mod:`cagekit.spatial.kernels`, as
@@ -18,13 +19,13 @@ import numba as nb
 import numpy as np
 
 from cagekit.constants import TOL_CONTACT
-from cagekit.energy.engine import register_model, solve_batch
+from cagekit.energy.engine import batch_arrays, register_model, solve_batch
 from cagekit.spatial.chain import ChainFinger
-from cagekit.spatial.engine import rotation_ctx
-from cagekit.spatial.kernels import segment_solid_gap, to_body3
+from cagekit.spatial.kernels import (capsule_gap_lb, frame_levels, frame_row, next_level, rotation_ctx,
+                                     segment_to_body, store_frame)
 
 __all__ = ["JointChain", "joint_chain", "chain_points", "chain_frames", "joint_origins", "finger_energy",
-           "chain_levers", "coordinate_levers"]
+           "chain_levers", "coordinate_levers", "default_sizes"]
 
 JointChain = namedtuple("JointChain", "types fixed axis seg seg_start seg_r slider_r mirror radius drive ratio offset "
                                      "level block reach")
@@ -56,12 +57,6 @@ def _compose(F, M):
 
 
 @nb.njit(cache=True, inline="always")
-def _row(A, i):
-    return (A[i, 0], A[i, 1], A[i, 2], A[i, 3], A[i, 4], A[i, 5], A[i, 6], A[i, 7], A[i, 8], A[i, 9], A[i, 10],
-            A[i, 11])
-
-
-@nb.njit(cache=True, inline="always")
 def _motion(t, axis, j, q):
     """The 12-frame of joint j's motion: rotation q about its axis (R) or translation q along it (P)."""
     ux = axis[j, 0]
@@ -80,7 +75,7 @@ def _motion(t, axis, j, q):
 @nb.njit(cache=True, inline="always")
 def _step(F, j, q, model):
     """Previous body frame F -> (joint frame J, body frame B) over joint j at q."""
-    J = _compose(F, _row(model.fixed, j))
+    J = _compose(F, frame_row(model.fixed, j))
     return J, _compose(J, _motion(model.types[j], model.axis, j, q))
 
 
@@ -96,24 +91,8 @@ def _cap_gap(ax, ay, az, bx, by, bz, r, mirror, scene, ctx):
     """A lower bound of the signed gap of the capsule (radius r) around hand-frame segment ab (before the
     mirror): exact within the solid's bounding sphere (rho = ctx[12] - ctx[13]) plus r, the distance to it
     beyond."""
-    qx, qy, qz = to_body3(ax, mirror * ay, az, ctx)
-    sx, sy, sz = to_body3(bx, mirror * by, bz, ctx)
-    ex = sx - qx
-    ey = sy - qy
-    ez = sz - qz
-    den = ex * ex + ey * ey + ez * ez
-    t = 0.0
-    if den > 0.0:
-        t = -(qx * ex + qy * ey + qz * ez) / den
-        t = min(max(t, 0.0), 1.0)
-    cx = qx + t * ex
-    cy = qy + t * ey
-    cz = qz + t * ez
-    dc = math.sqrt(cx * cx + cy * cy + cz * cz)
-    bound = ctx[12] - ctx[13] + r
-    if dc > bound:
-        return dc - bound
-    return segment_solid_gap(qx, qy, qz, sx, sy, sz, scene) - r
+    qx, qy, qz, sx, sy, sz = segment_to_body(ax, ay, az, bx, by, bz, mirror, ctx)
+    return capsule_gap_lb(qx, qy, qz, sx, sy, sz, ctx[12] - ctx[13] + r, r, scene)
 
 
 @nb.njit(cache=True, inline="always")
@@ -162,15 +141,10 @@ def _gap_grid(G, sizes, model, scene, ctx, gap):
     l places the joints of block l (the motorised joint l and the joints coupled to earlier ones after it)."""
     n = sizes.shape[0]
     total = gap.shape[0]
-    A = np.empty((total, 12))
-    Bb = np.empty((total, 12))
-    g0 = np.empty(total)
+    A, Bb, g0 = frame_levels(total, _IDENT)
     X = np.zeros((total, n))  # the prefix's coordinates (coupled joints read earlier ones)
     Xb = np.zeros((total, n))
     alpha = np.zeros(n)
-    for k in range(12):
-        A[0, k] = _IDENT[k]
-    g0[0] = np.inf
     cnt = 1
     for lev in range(n):
         N = sizes[lev]
@@ -182,7 +156,7 @@ def _gap_grid(G, sizes, model, scene, ctx, gap):
             for k in range(N):
                 idx = p * N + k
                 alpha[lev] = G[lev, k]
-                F = _row(A, p)
+                F = frame_row(A, p)
                 g = gp
                 for j in range(model.block[lev], model.block[lev + 1]):
                     J, B = _step(F, j, _q(model, j, alpha), model)
@@ -190,16 +164,13 @@ def _gap_grid(G, sizes, model, scene, ctx, gap):
                     F = B
                 gap[idx] = g
                 if not last:
-                    for m in range(12):
-                        Bb[idx, m] = F[m]
+                    store_frame(Bb, idx, F)
                     for c in range(lev + 1):
                         Xb[idx, c] = alpha[c]
         cnt *= N
         if not last:
+            next_level(cnt, gap, g0, A, Bb)
             for i in range(cnt):
-                g0[i] = gap[i]
-                for m in range(12):
-                    A[i, m] = Bb[i, m]
                 for c in range(lev + 1):
                     X[i, c] = Xb[i, c]
 
@@ -321,14 +292,41 @@ def coordinate_levers(finger: ChainFinger) -> np.ndarray:
     return out * (finger.hi - finger.lo)
 
 
+def default_sizes(finger, budget: int = 20000, minimum: int = 5) -> tuple[int, ...]:
+    """Joint-grid resolution of a spatial finger (DH or general chain) with about ``budget`` cells, resolving
+    tip motion evenly across joints.
+
+    A joint's grid step moves the fingertip by at most (span / (N - 1)) times its lever (the chain
+    length beyond a revolute joint; 1 for a prismatic one); N_j is chosen so that this is about the same
+    for every joint.  Each axis has at least ``minimum`` values.
+    """
+    lever = []
+    rest = [j.reach for j in finger.joints]
+    for i, j in enumerate(finger.joints):
+        span = j.range[1] - j.range[0]
+        lev = max(sum(rest[i:]), 1e-3) if j.type == "R" else 1.0
+        lever.append(span * lev)
+    if getattr(finger, "n_chain", finger.n_joints) != finger.n_joints:  # a general chain with coupled joints
+        lever = coordinate_levers(finger)
+    lever = np.maximum(np.array(lever), 1e-9)
+    n = len(lever)
+    # prod(lever / delta + 1) ~ budget: solve for delta by bisection
+    lo_, hi_ = 1e-6, float(lever.max())
+    for _ in range(100):
+        mid = math.sqrt(lo_ * hi_)
+        cells = np.prod(np.maximum(np.ceil(lever / mid) + 1, minimum))
+        if cells > budget:
+            lo_ = mid
+        else:
+            hi_ = mid
+    N = np.maximum(np.ceil(lever / hi_) + 1, minimum).astype(int)
+    return tuple(int(v) for v in N[:n])
+
+
 def finger_energy(finger: ChainFinger, solid, poses, setpoints, *, sizes=None, iters: int | None = None):
     """Energy and displaced configuration of one general-chain finger for every (set point, pose) pair;
     the contract of :func:`cagekit.spatial.engine.finger_energy`."""
-    from cagekit.spatial.engine import default_sizes
-
-    poses = np.ascontiguousarray(np.asarray(poses, dtype=float).reshape(-1, 6))
-    theta = np.ascontiguousarray(np.asarray(setpoints, dtype=float).reshape(-1, finger.n_joints))
-    sizes = default_sizes(finger) if sizes is None else tuple(int(s) for s in sizes)
+    poses, theta, sizes = batch_arrays(poses, setpoints, 6, finger.n_joints, sizes, default_sizes, finger)
     extra = {} if iters is None else {"iters": int(iters)}
     return solve_batch(joint_chain(finger), solid.params, finger.lo, finger.hi, finger.weights, poses, theta, sizes,
                        levers=chain_levers(finger), **extra)

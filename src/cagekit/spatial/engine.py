@@ -15,24 +15,32 @@ Admissibility is that of the planar model (docs: The model, The energy forward m
 reachable from the open configuration by closing moves through free cells, each joined only when provably
 collision-free (the cells' gap bounds, :func:`_gap_grid`, exceed the largest link motion between them,
 :func:`chain_levers`).  :func:`finger_energy` has the planar contract.
-Tendon-coupled fingers are solved by :func:`cagekit.spatial.tendon.finger_energy` on the same hooks.
+Tendon-coupled fingers are solved by :func:`tendon_energy` on the same hooks (through
+:mod:`cagekit.energy.coupled`), general chains by :mod:`cagekit.spatial.chainengine`.
 """
 
 from __future__ import annotations
 
 import math
-from collections import namedtuple
 
 import numba as nb
 import numpy as np
 
 from cagekit.constants import TOL_CONTACT
-from cagekit.energy.engine import register_model, solve_batch
-from cagekit.spatial.kernels import segment_solid_gap, solid_rho, to_body3
+from cagekit.energy.closing import axis_extent
+from cagekit.energy.coupled import solve_coupled_batch
+from cagekit.energy.engine import batch_arrays, register_model, solve_batch
+from cagekit.energy.hooks import model_record
+from cagekit.kinematics.tendon import unobstructed
+from cagekit.spatial.chainengine import default_sizes  # noqa: F401  (re-export: one sizing rule for every chain)
+from cagekit.spatial.chainengine import finger_energy as chain_energy
+from cagekit.spatial.kernels import (capsule_gap_lb, frame_levels, frame_row, next_level,  # noqa: F401
+                                     point_segment_dist2, rotation_ctx, segment_solid_gap, segment_to_body,
+                                     store_frame)
 from cagekit.spatial.model import SpatialFinger
 
-__all__ = ["DHChain", "dh_chain", "finger_energy", "default_sizes", "rotation_ctx", "chain_levers", "SPATIAL_TOL_P99",
-           "SPATIAL_TOL_MAX"]
+__all__ = ["DHChain", "dh_chain", "finger_energy", "tendon_energy", "tendon_rest", "default_sizes", "rotation_ctx",
+           "chain_levers", "SPATIAL_TOL_P99", "SPATIAL_TOL_MAX"]
 
 #: Stated accuracy against :mod:`cagekit.spatial.reference` (fractions of the finger's U_max, 99th percentile
 #: and maximum over random 1-3 joint R/P DH fingers, cubes, boxes and spheres, tests/spatial/test_engine.py):
@@ -44,13 +52,8 @@ SPATIAL_TOL_P99 = 0.01
 SPATIAL_TOL_MAX = 0.02
 
 #: The spatial finger as the engine sees it (``SpatialFinger.kernel_arrays()`` as named fields).
-DHChain = namedtuple("DHChain", "types dh base mirror radius collide")
-DHChain.__doc__ = """A spatial finger as the compiled engine sees it (:meth:`SpatialFinger.kernel_arrays`).
-
-Attributes
-----------
-types : (n,) int64
-    Joint types, 0 = revolute, 1 = prismatic.
+DHChain = model_record("DHChain", "types dh base mirror radius collide",
+                       "A spatial finger as the compiled engine sees it (:meth:`SpatialFinger.kernel_arrays`).", """\
 dh : (n, 4) float
     Denavit-Hartenberg parameters per joint, ``[a, alpha, d, theta]`` (lengths normalised, angles in rad).
 base : (4, 4) float
@@ -61,7 +64,7 @@ radius : float
     Link (capsule) radius, normalised length.
 collide : (n,) int64
     1 where the link touches objects, 0 where it is ignored.
-"""
+""")
 
 
 def dh_chain(finger: SpatialFinger) -> DHChain:
@@ -109,21 +112,9 @@ def _step12(F, j, q, types, dh):
 @nb.njit(cache=True, inline="always")
 def _seg_free(ax, ay, az, bx, by, bz, mirror, scene, ctx):
     """Capsule (radius ctx[13]) around hand-frame segment ab (before the mirror) does not overlap the solid."""
-    qx, qy, qz = to_body3(ax, mirror * ay, az, ctx)
-    sx, sy, sz = to_body3(bx, mirror * by, bz, ctx)
+    qx, qy, qz, sx, sy, sz = segment_to_body(ax, ay, az, bx, by, bz, mirror, ctx)
     # bounding-sphere early-out: segment to centre (the body origin) farther than rho + radius
-    ex = sx - qx
-    ey = sy - qy
-    ez = sz - qz
-    den = ex * ex + ey * ey + ez * ez
-    t = 0.0
-    if den > 0.0:
-        t = -(qx * ex + qy * ey + qz * ez) / den
-        t = min(max(t, 0.0), 1.0)
-    cx = qx + t * ex
-    cy = qy + t * ey
-    cz = qz + t * ez
-    if cx * cx + cy * cy + cz * cz > ctx[12] * ctx[12]:
+    if point_segment_dist2(0.0, 0.0, 0.0, qx, qy, qz, sx, sy, sz) > ctx[12] * ctx[12]:
         return True
     return segment_solid_gap(qx, qy, qz, sx, sy, sz, scene) - ctx[13] >= -TOL_CONTACT
 
@@ -138,30 +129,6 @@ def _link_free(F, G, px, py, pz, d, a, mirror, scene, ctx):
 
 
 # --- engine hooks -------------------------------------------------------------------------------------------
-@nb.njit(cache=True)
-def rotation_ctx(pose, scene, radius):
-    """(R row-major 9, centre 3, rho + link radius, link radius) of a pose row (x, y, z, rotation vector)."""
-    rx = pose[3]
-    ry = pose[4]
-    rz = pose[5]
-    th = math.sqrt(rx * rx + ry * ry + rz * rz)
-    if th > 1e-12:
-        kx = rx / th
-        ky = ry / th
-        kz = rz / th
-    else:
-        kx = 1.0
-        ky = 0.0
-        kz = 0.0
-    c = math.cos(th)
-    s = math.sin(th)
-    v = 1.0 - c
-    return (c + kx * kx * v, kx * ky * v - kz * s, kx * kz * v + ky * s,
-            ky * kx * v + kz * s, c + ky * ky * v, ky * kz * v - kx * s,
-            kz * kx * v - ky * s, kz * ky * v + kx * s, c + kz * kz * v,
-            pose[0], pose[1], pose[2], solid_rho(scene) * (1.0 + 1e-12) + 1e-12 + radius, radius)
-
-
 @nb.njit(cache=True)
 def _pose_context(model, scene, pose):
     return rotation_ctx(pose, scene, model.radius)
@@ -181,68 +148,12 @@ def _config_free(alpha, model, scene, ctx):
     return True
 
 
-@nb.njit(cache=True)
-def _free_grid(G, sizes, model, scene, ctx, free):
-    """Level-by-level free mask: prefix frames in two (total, 12) buffers, the link of joint j tested once
-    per prefix of joints 0..j."""
-    n = sizes.shape[0]
-    total = free.shape[0]
-    types = model.types
-    dh = model.dh
-    mirror = model.mirror
-    A = np.empty((total, 12))
-    B = np.empty((total, 12))
-    ok = np.empty(total, dtype=np.bool_)
-    F0 = _base12(model.base)
-    for k in range(12):
-        A[0, k] = F0[k]
-    ok[0] = True
-    cnt = 1
-    for j in range(n):
-        N = sizes[j]
-        last = j == n - 1
-        for p in range(cnt):
-            Fp = (A[p, 0], A[p, 1], A[p, 2], A[p, 3], A[p, 4], A[p, 5], A[p, 6], A[p, 7], A[p, 8], A[p, 9],
-                  A[p, 10], A[p, 11])
-            for k in range(N):
-                idx = p * N + k
-                if not ok[p]:
-                    free[idx] = False
-                    continue
-                Gk, px, py, pz, d, a = _step12(Fp, j, G[j, k], types, dh)
-                free[idx] = (model.collide[j] == 0) or _link_free(Fp, Gk, px, py, pz, d, a, mirror, scene, ctx)
-                if not last:
-                    for m in range(12):
-                        B[idx, m] = Gk[m]
-        cnt *= N
-        if not last:
-            for i in range(cnt):
-                ok[i] = free[i]
-                for m in range(12):
-                    A[i, m] = B[i, m]
-
-
 @nb.njit(cache=True, inline="always")
 def _seg_gap_bound(ax, ay, az, bx, by, bz, mirror, scene, ctx):
     """A lower bound of the capsule's signed gap to the solid: exact near it, and the distance to the
     bounding sphere (centre distance - rho - radius) beyond it."""
-    qx, qy, qz = to_body3(ax, mirror * ay, az, ctx)
-    sx, sy, sz = to_body3(bx, mirror * by, bz, ctx)
-    ex = sx - qx
-    ey = sy - qy
-    ez = sz - qz
-    den = ex * ex + ey * ey + ez * ez
-    t = 0.0
-    if den > 0.0:
-        t = -(qx * ex + qy * ey + qz * ez) / den
-        t = min(max(t, 0.0), 1.0)
-    cx = qx + t * ex
-    cy = qy + t * ey
-    cz = qz + t * ez
-    dc = math.sqrt(cx * cx + cy * cy + cz * cz)
-    if dc > ctx[12]:
-        return dc - ctx[12]
-    return segment_solid_gap(qx, qy, qz, sx, sy, sz, scene) - ctx[13]
+    qx, qy, qz, sx, sy, sz = segment_to_body(ax, ay, az, bx, by, bz, mirror, ctx)
+    return capsule_gap_lb(qx, qy, qz, sx, sy, sz, ctx[12], ctx[13], scene)
 
 
 @nb.njit(cache=True, inline="always")
@@ -256,42 +167,56 @@ def _link_gap(F, G, px, py, pz, d, a, mirror, scene, ctx):
 
 
 @nb.njit(cache=True)
-def _gap_grid(G, sizes, model, scene, ctx, gap):
-    """Per grid cell, a lower bound of its smallest link gap (level by level, as :func:`_free_grid`)."""
+def _walk_grid(G, sizes, model, scene, ctx, gap, exact_free):
+    """Level by level over the joint grid (prefix frames in two (total, 12) buffers, the link of joint j
+    tested once per prefix of joints 0..j), into ``gap`` (C order): with ``exact_free`` the collision test
+    (inf where free, -inf where not; cells under a colliding prefix are skipped), otherwise a lower bound
+    of each cell's smallest link gap."""
     n = sizes.shape[0]
     total = gap.shape[0]
     types = model.types
     dh = model.dh
     mirror = model.mirror
-    A = np.empty((total, 12))
-    B = np.empty((total, 12))
-    g0 = np.empty(total)
-    F0 = _base12(model.base)
-    for k in range(12):
-        A[0, k] = F0[k]
-    g0[0] = np.inf
+    A, B, g0 = frame_levels(total, _base12(model.base))
     cnt = 1
     for j in range(n):
         N = sizes[j]
         last = j == n - 1
         for p in range(cnt):
-            Fp = (A[p, 0], A[p, 1], A[p, 2], A[p, 3], A[p, 4], A[p, 5], A[p, 6], A[p, 7], A[p, 8], A[p, 9],
-                  A[p, 10], A[p, 11])
+            Fp = frame_row(A, p)
             gp = g0[p]
             for k in range(N):
                 idx = p * N + k
+                if exact_free and gp < 0.0:
+                    gap[idx] = gp
+                    continue
                 Gk, px, py, pz, d, a = _step12(Fp, j, G[j, k], types, dh)
-                gap[idx] = gp if model.collide[j] == 0 else min(gp, _link_gap(Fp, Gk, px, py, pz, d, a, mirror, scene,
-                                                                                ctx))
+                if model.collide[j] == 0:
+                    gap[idx] = gp
+                elif exact_free:
+                    gap[idx] = gp if _link_free(Fp, Gk, px, py, pz, d, a, mirror, scene, ctx) else -np.inf
+                else:
+                    gap[idx] = min(gp, _link_gap(Fp, Gk, px, py, pz, d, a, mirror, scene, ctx))
                 if not last:
-                    for m in range(12):
-                        B[idx, m] = Gk[m]
+                    store_frame(B, idx, Gk)
         cnt *= N
         if not last:
-            for i in range(cnt):
-                g0[i] = gap[i]
-                for m in range(12):
-                    A[i, m] = B[i, m]
+            next_level(cnt, gap, g0, A, B)
+
+
+@nb.njit(cache=True)
+def _free_grid(G, sizes, model, scene, ctx, free):
+    """The collision-free mask over the joint grid (:func:`_walk_grid`'s exact test)."""
+    gap = np.empty(free.shape[0])
+    _walk_grid(G, sizes, model, scene, ctx, gap, True)
+    for i in range(free.shape[0]):
+        free[i] = gap[i] > 0.0
+
+
+@nb.njit(cache=True)
+def _gap_grid(G, sizes, model, scene, ctx, gap):
+    """Per grid cell, a lower bound of its smallest link gap (:func:`_walk_grid`)."""
+    _walk_grid(G, sizes, model, scene, ctx, gap, False)
 
 
 @nb.njit(cache=True)
@@ -315,7 +240,7 @@ def _out_of_reach(model, scene, ctx, G, sizes):
         if model.types[j] == 0:
             reach += abs(model.dh[j, 0]) + abs(model.dh[j, 2])
         else:
-            reach += abs(model.dh[j, 0]) + max(abs(G[j, 0]), abs(G[j, sizes[j] - 1]))
+            reach += abs(model.dh[j, 0]) + axis_extent(G, sizes, j)
     bx = model.base[0, 3] - ctx[9]
     by = model.mirror * model.base[1, 3] - ctx[10]
     bz = model.base[2, 3] - ctx[11]
@@ -334,46 +259,14 @@ def chain_levers(finger: SpatialFinger) -> np.ndarray:
                      for i, j in enumerate(finger.joints)])
 
 
-# --- Python front -------------------------------------------------------------------------------------------
-def default_sizes(finger: SpatialFinger, budget: int = 20000, minimum: int = 5) -> tuple[int, ...]:
-    """Joint-grid resolution with about ``budget`` cells, resolving tip motion evenly across joints.
-
-    A joint's grid step moves the fingertip by at most (span / (N - 1)) times its lever (the chain
-    length beyond a revolute joint; 1 for a prismatic one); N_j is chosen so that this is about the same
-    for every joint.  Each axis has at least ``minimum`` values.
-    """
-    lever = []
-    rest = [j.reach for j in finger.joints]
-    for i, j in enumerate(finger.joints):
-        span = j.range[1] - j.range[0]
-        lev = max(sum(rest[i:]), 1e-3) if j.type == "R" else 1.0
-        lever.append(span * lev)
-    if getattr(finger, "n_chain", finger.n_joints) != finger.n_joints:  # a general chain with coupled joints
-        from cagekit.spatial.chainengine import coordinate_levers
-
-        lever = coordinate_levers(finger)
-    lever = np.maximum(np.array(lever), 1e-9)
-    n = len(lever)
-    # prod(lever / delta + 1) ~ budget: solve for delta by bisection
-    lo_, hi_ = 1e-6, float(lever.max())
-    for _ in range(100):
-        mid = math.sqrt(lo_ * hi_)
-        cells = np.prod(np.maximum(np.ceil(lever / mid) + 1, minimum))
-        if cells > budget:
-            lo_ = mid
-        else:
-            hi_ = mid
-    N = np.maximum(np.ceil(lever / hi_) + 1, minimum).astype(int)
-    return tuple(int(v) for v in N[:n])
-
-
+# --- Python fronts -----------------------------------------------------------------------------------------
 def finger_energy(finger: SpatialFinger, solid, poses, setpoints, *, sizes=None, iters: int | None = None):
     """Energy and displaced configuration of one spatial finger for every (set point, pose) pair.
 
     Parameters
     ----------
     finger : SpatialFinger
-        Fully actuated (a tendon-coupled finger goes to :func:`cagekit.spatial.tendon.finger_energy`).
+        Fully actuated (a tendon-coupled finger goes to :func:`tendon_energy`).
     solid : Solid
     poses : (P, 6) float
         Object poses (x, y, z, rotation vector), hand frame.
@@ -390,16 +283,34 @@ def finger_energy(finger: SpatialFinger, solid, poses, setpoints, *, sizes=None,
     displaced : (S, P, n_joints) float
     """
     if not isinstance(finger, SpatialFinger):  # a general chain (cagekit.spatial.chain)
-        from cagekit.spatial.chainengine import finger_energy as chain_energy
-
         return chain_energy(finger, solid, poses, setpoints, sizes=sizes, iters=iters)
     if finger.coupling is not None:
-        from cagekit.spatial.tendon import finger_energy as tendon_energy
-
         return tendon_energy(finger, solid, poses, setpoints, sizes=sizes)
-    poses = np.ascontiguousarray(np.asarray(poses, dtype=float).reshape(-1, 6))
-    theta = np.ascontiguousarray(np.asarray(setpoints, dtype=float).reshape(-1, finger.n_joints))
-    sizes = default_sizes(finger) if sizes is None else tuple(int(s) for s in sizes)
+    poses, theta, sizes = batch_arrays(poses, setpoints, 6, finger.n_joints, sizes, default_sizes, finger)
     extra = {} if iters is None else {"iters": int(iters)}  # default: the shared engine's (as the planar front)
     return solve_batch(dh_chain(finger), solid.params, finger.lo, finger.hi, finger.weights, poses, theta, sizes,
                        levers=chain_levers(finger), **extra)
+
+
+def tendon_rest(finger: SpatialFinger, u) -> np.ndarray:
+    """Unobstructed (proximal, distal) rest of the tendon pair at inputs u (...) -> (..., 2)."""
+    return unobstructed(finger.planar_tendon_finger(), u)
+
+
+def tendon_energy(finger: SpatialFinger, solid, poses, inputs, *, sizes=None, iters: int = 20, rounds: int = 3,
+                  seeds: int = 2):
+    """Energy and displaced configuration of a coupled spatial finger for every (input, pose) pair, through the
+    shared coupled engine (:mod:`cagekit.energy.coupled`; accuracy: :mod:`cagekit.spatial.tendon`).
+
+    ``inputs`` (S, n_lead + 1): lead set points then the tendon input u.  Same contract as
+    :func:`finger_energy`.
+    """
+    if finger.coupling is None:
+        raise ValueError("this finger is not coupled")
+    poses = np.ascontiguousarray(np.asarray(poses, dtype=float).reshape(-1, 6))
+    inputs = np.asarray(inputs, dtype=float).reshape(-1, finger.n_actuators)
+    sizes = default_sizes(finger) if sizes is None else tuple(int(s) for s in sizes)
+    rest = tendon_rest(finger, inputs[:, -1])
+    return solve_coupled_batch(dh_chain(finger), solid.params, finger.lo, finger.hi,
+                               finger.weights, finger.n_lead, finger.coupling, poses, inputs, rest, sizes,
+                               iters=iters, rounds=rounds, seeds=seeds)

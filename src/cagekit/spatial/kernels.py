@@ -35,6 +35,16 @@ def point_box_dist2(px, py, pz, hx, hy, hz):
     return _sq_out(px, hx) + _sq_out(py, hy) + _sq_out(pz, hz)
 
 
+@nb.njit(cache=True, inline="always")
+def _axis(axis, ax, ay, az, ex, ey, ez, hx, hy, hz):
+    """(start, direction, half-extent) of the segment and box along coordinate ``axis``."""
+    if axis == 0:
+        return ax, ex, hx
+    if axis == 1:
+        return ay, ey, hy
+    return az, ez, hz
+
+
 @nb.njit(cache=True)
 def segment_box_dist2(ax, ay, az, bx, by, bz, hx, hy, hz):
     """Exact squared distance between segment ab and the box [-h, h].
@@ -52,12 +62,7 @@ def segment_box_dist2(ax, ay, az, bx, by, bz, hx, hy, hz):
     ts[n] = 1.0
     n += 1
     for axis in range(3):
-        if axis == 0:
-            a0, e0, h0 = ax, ex, hx
-        elif axis == 1:
-            a0, e0, h0 = ay, ey, hy
-        else:
-            a0, e0, h0 = az, ez, hz
+        a0, e0, h0 = _axis(axis, ax, ay, az, ex, ey, ez, hx, hy, hz)
         if e0 != 0.0:
             for sgn in (-1.0, 1.0):
                 t = (sgn * h0 - a0) / e0
@@ -83,12 +88,7 @@ def segment_box_dist2(ax, ay, az, bx, by, bz, hx, hy, hz):
         A = 0.0
         B = 0.0
         for axis in range(3):
-            if axis == 0:
-                a0, e0, h0 = ax, ex, hx
-            elif axis == 1:
-                a0, e0, h0 = ay, ey, hy
-            else:
-                a0, e0, h0 = az, ez, hz
+            a0, e0, h0 = _axis(axis, ax, ay, az, ex, ey, ez, hx, hy, hz)
             v = a0 + tm * e0
             if v > h0:
                 c = a0 - h0
@@ -162,8 +162,9 @@ def segment_box_gap(ax, ay, az, bx, by, bz, hx, hy, hz):
     return min(segment_box_sat(ax, ay, az, bx, by, bz, hx, hy, hz), 0.0)
 
 
-@nb.njit(cache=True)
-def point_segment_dist3(px, py, pz, ax, ay, az, bx, by, bz):
+@nb.njit(cache=True, inline="always")
+def point_segment_dist2(px, py, pz, ax, ay, az, bx, by, bz):
+    """Squared distance from point p to segment ab."""
     ex = bx - ax
     ey = by - ay
     ez = bz - az
@@ -178,7 +179,32 @@ def point_segment_dist3(px, py, pz, ax, ay, az, bx, by, bz):
     dx = px - (ax + t * ex)
     dy = py - (ay + t * ey)
     dz = pz - (az + t * ez)
-    return math.sqrt(dx * dx + dy * dy + dz * dz)
+    return dx * dx + dy * dy + dz * dz
+
+
+@nb.njit(cache=True)
+def point_segment_dist3(px, py, pz, ax, ay, az, bx, by, bz):
+    """Distance from point p to segment ab."""
+    return math.sqrt(point_segment_dist2(px, py, pz, ax, ay, az, bx, by, bz))
+
+
+@nb.njit(cache=True, inline="always")
+def segment_to_body(ax, ay, az, bx, by, bz, mirror, ctx):
+    """Hand-frame segment ab given before the mirror (y scaled by ``mirror``) in the body frame of ``ctx``."""
+    qx, qy, qz = to_body3(ax, mirror * ay, az, ctx)
+    sx, sy, sz = to_body3(bx, mirror * by, bz, ctx)
+    return qx, qy, qz, sx, sy, sz
+
+
+@nb.njit(cache=True, inline="always")
+def capsule_gap_lb(qx, qy, qz, sx, sy, sz, bound, r, params):
+    """A lower bound of the signed gap of the capsule (radius r) around body-frame segment qs: the exact gap
+    when the segment comes within ``bound`` (the bounding sphere's radius plus r) of the body origin, the
+    distance beyond that sphere otherwise."""
+    dc = math.sqrt(point_segment_dist2(0.0, 0.0, 0.0, qx, qy, qz, sx, sy, sz))
+    if dc > bound:
+        return dc - bound
+    return segment_solid_gap(qx, qy, qz, sx, sy, sz, params) - r
 
 
 @nb.njit(cache=True)
@@ -216,22 +242,89 @@ def to_body3(x, y, z, ctx):
             ctx[2] * dx + ctx[5] * dy + ctx[8] * dz)
 
 
+@nb.njit(cache=True, inline="always")
+def _body_segment(seg, R, c, i):
+    """Segment seg[i] (2, 3), hand frame, in the body frame of pose (R[i], c[i])."""
+    ctx = (R[i, 0, 0], R[i, 0, 1], R[i, 0, 2], R[i, 1, 0], R[i, 1, 1], R[i, 1, 2], R[i, 2, 0], R[i, 2, 1],
+           R[i, 2, 2], c[i, 0], c[i, 1], c[i, 2])
+    ax, ay, az = to_body3(seg[i, 0, 0], seg[i, 0, 1], seg[i, 0, 2], ctx)
+    bx, by, bz = to_body3(seg[i, 1, 0], seg[i, 1, 1], seg[i, 1, 2], ctx)
+    return ax, ay, az, bx, by, bz
+
+
 @nb.njit(cache=True)
 def batch_segment_gap(seg, R, c, params, radius, out):
     """out[i] = gap of capsule seg[i] (2, 3) (radius) to the solid at pose (R[i], c[i]), hand frame."""
     for i in range(seg.shape[0]):
-        ctx = (R[i, 0, 0], R[i, 0, 1], R[i, 0, 2], R[i, 1, 0], R[i, 1, 1], R[i, 1, 2], R[i, 2, 0], R[i, 2, 1],
-               R[i, 2, 2], c[i, 0], c[i, 1], c[i, 2])
-        ax, ay, az = to_body3(seg[i, 0, 0], seg[i, 0, 1], seg[i, 0, 2], ctx)
-        bx, by, bz = to_body3(seg[i, 1, 0], seg[i, 1, 1], seg[i, 1, 2], ctx)
+        ax, ay, az, bx, by, bz = _body_segment(seg, R, c, i)
         out[i] = segment_solid_gap(ax, ay, az, bx, by, bz, params) - radius
 
 
 @nb.njit(cache=True)
 def batch_segment_dist(seg, R, c, params, radius, out):
+    """out[i] = distance (0 when overlapping) of capsule seg[i] (radius) to the solid at pose (R[i], c[i])."""
     for i in range(seg.shape[0]):
-        ctx = (R[i, 0, 0], R[i, 0, 1], R[i, 0, 2], R[i, 1, 0], R[i, 1, 1], R[i, 1, 2], R[i, 2, 0], R[i, 2, 1],
-               R[i, 2, 2], c[i, 0], c[i, 1], c[i, 2])
-        ax, ay, az = to_body3(seg[i, 0, 0], seg[i, 0, 1], seg[i, 0, 2], ctx)
-        bx, by, bz = to_body3(seg[i, 1, 0], seg[i, 1, 1], seg[i, 1, 2], ctx)
+        ax, ay, az, bx, by, bz = _body_segment(seg, R, c, i)
         out[i] = max(segment_solid_dist(ax, ay, az, bx, by, bz, params) - radius, 0.0)
+
+
+@nb.njit(cache=True)
+def rotation_ctx(pose, scene, radius):
+    """(R row-major 9, centre 3, rho + link radius, link radius) of a pose row (x, y, z, rotation vector): the
+    pose context of the spatial engine models (:mod:`cagekit.spatial.engine`, :mod:`cagekit.spatial.chainengine`)."""
+    rx = pose[3]
+    ry = pose[4]
+    rz = pose[5]
+    th = math.sqrt(rx * rx + ry * ry + rz * rz)
+    if th > 1e-12:
+        kx = rx / th
+        ky = ry / th
+        kz = rz / th
+    else:
+        kx = 1.0
+        ky = 0.0
+        kz = 0.0
+    c = math.cos(th)
+    s = math.sin(th)
+    v = 1.0 - c
+    return (c + kx * kx * v, kx * ky * v - kz * s, kx * kz * v + ky * s,
+            ky * kx * v + kz * s, c + ky * ky * v, ky * kz * v - kx * s,
+            kz * kx * v - ky * s, kz * ky * v + kx * s, c + kz * kz * v,
+            pose[0], pose[1], pose[2], solid_rho(scene) * (1.0 + 1e-12) + 1e-12 + radius, radius)
+
+
+
+# --- 12-frames (R row-major 9, origin 3) in level-by-level grid buffers ---------------------------------------
+@nb.njit(cache=True, inline="always")
+def frame_row(A, i):
+    """Row i of a (total, 12) frame buffer as a 12-tuple."""
+    return (A[i, 0], A[i, 1], A[i, 2], A[i, 3], A[i, 4], A[i, 5], A[i, 6], A[i, 7], A[i, 8], A[i, 9], A[i, 10],
+            A[i, 11])
+
+
+@nb.njit(cache=True, inline="always")
+def frame_levels(total, F0):
+    """Buffers of a level-by-level grid walk: this level's prefix frames A (row 0 = F0), the next level's B,
+    and the prefixes' gaps g0 (g0[0] = inf)."""
+    A = np.empty((total, 12))
+    B = np.empty((total, 12))
+    g0 = np.empty(total)
+    for k in range(12):
+        A[0, k] = F0[k]
+    g0[0] = np.inf
+    return A, B, g0
+
+
+@nb.njit(cache=True, inline="always")
+def store_frame(B, idx, F):
+    for m in range(12):
+        B[idx, m] = F[m]
+
+
+@nb.njit(cache=True, inline="always")
+def next_level(cnt, gap, g0, A, B):
+    """The cells just written become the next level's prefixes: g0 <- gap, A <- B (first ``cnt`` rows)."""
+    for i in range(cnt):
+        g0[i] = gap[i]
+        for m in range(12):
+            A[i, m] = B[i, m]
