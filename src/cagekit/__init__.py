@@ -17,23 +17,9 @@ from cagekit import _compile_notice
 _compile_notice.install()  # one line on stderr when the kernels compile (the first run)
 
 from cagekit.errors import CagekitError, UserError
+from cagekit.geometry import SHAPE_API
 from cagekit.geometry.shapes import Shape, circle, egg, parse_object, polygon, rectangle, square
 from cagekit.kinematics.model import Finger, Hand, Joint
 from cagekit.kinematics.handfile import load_hand
 
-__all__ = [
-    "__version__",
-    "CagekitError",
-    "UserError",
-    "Shape",
-    "circle",
-    "square",
-    "rectangle",
-    "egg",
-    "polygon",
-    "parse_object",
-    "Joint",
-    "Finger",
-    "Hand",
-    "load_hand",
-]
+__all__ = ["__version__", "CagekitError", "UserError", *SHAPE_API, "Joint", "Finger", "Hand", "load_hand"]
