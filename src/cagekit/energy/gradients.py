@@ -73,7 +73,10 @@ def gradient(energy: np.ndarray, grid, shape: Shape, defined: np.ndarray) -> np.
 
 
 def gradient6(energy: np.ndarray, defined: np.ndarray, h: float) -> np.ndarray:
-    """-grad U from stencil energies (S, P, 13) -> (S, P, 6) (the stencil of :func:`cagekit.spatial.field.stencil_poses`, step h)."""
+    """-grad U from stencil energies (S, P, 13) -> (S, P, 6).
+
+    The stencil is :func:`cagekit.spatial.field.stencil_poses`'s, step h (rotations h / rho).
+    """
     S, P, _ = energy.shape
     out = np.full((S, P, 6), np.nan)
     e0 = energy[:, :, 0]
