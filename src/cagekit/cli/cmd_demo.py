@@ -86,7 +86,7 @@ def run(args) -> int:
     import numpy as np
 
     from cagekit import __version__
-    from cagekit.cli.cmd_field import compute_field_progress
+    from cagekit.energy.fieldrows import compute_field_progress
     from cagekit.energy.field import PoseGrid, setpoint_grid
     from cagekit.errors import UserError
     from cagekit.geometry.shapes import parse_object

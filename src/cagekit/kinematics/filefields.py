@@ -157,9 +157,9 @@ def coupling_of(d: dict, radii: tuple, stiffness: tuple, spans: tuple, positive:
                 source: str, field: str):
     """The :class:`~cagekit.kinematics.model.Coupling` of a checked ``coupling`` section whose pulley radii and
     stiffnesses are read: its ``tension`` (read by ``positive``), or the default for the joints' ``spans``
-    (:func:`cagekit.underactuated.tendon.default_tension`)."""
+    (:func:`cagekit.kinematics.tendon.default_tension`)."""
     from cagekit.kinematics.model import Coupling
-    from cagekit.underactuated.tendon import default_tension
+    from cagekit.kinematics.tendon import default_tension
 
     if "tension" in d:
         tension = positive(d["tension"], source, f"{field}.tension")

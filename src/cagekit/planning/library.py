@@ -143,7 +143,7 @@ def build_library(hand, shape, grid: PoseGrid | None = None, *, n: int = 10, fam
     sps = input_family(hand, n, family)
     meta = {"library": {"family": family, "levels": int(n), "n_inputs": int(np.prod([len(s) for s in sps]))}}
     if progress:
-        from cagekit.cli.cmd_field import compute_field_progress
+        from cagekit.energy.fieldrows import compute_field_progress
 
         return compute_field_progress(hand, shape, grid, finger_setpoints=sps, displaced=True, progress=True,
                                       description="energy maps", meta=meta)

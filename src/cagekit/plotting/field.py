@@ -27,7 +27,7 @@ import numpy as np
 from cagekit.plotting.layers import (COMMANDED_STYLE, DISPLACED_STYLE, INVALID_COLOR, draw_energy,  # noqa: F401
                                      draw_free, draw_gradient, draw_hand, draw_object, draw_palm, legend_entries,
                                      zero_slice)
-from cagekit.plotting.selection import (TIE_TOL, Settled, escape_level, held_mask, input_index_for,  # noqa: F401
+from cagekit.energy.basins import (TIE_TOL, Settled, escape_level, held_mask, input_index_for,  # noqa: F401
                                         input_label, settle, settle_pose)
 from cagekit.plotting.units import energy_label, length_scale, length_unit  # noqa: F401
 

@@ -13,7 +13,7 @@ import math
 
 import numpy as np
 
-from cagekit.plotting.selection import held_mask
+from cagekit.energy.basins import held_mask
 from cagekit.plotting.units import energy_label, length_scale
 
 __all__ = ["INVALID_COLOR", "COMMANDED_STYLE", "DISPLACED_STYLE", "draw_energy", "zero_slice", "draw_gradient",

@@ -18,7 +18,7 @@ Measures, all in finger lengths L and in the field's metric (x, y, rho beta; bet
 the symmetry period, ignored for circles): the *settle error* |rest pose - local minimum| (and
 against the global minimum), the *direction cosine* between the first displacement and w, and
 *ejections*: the object left the workspace, or it ended touching no finger at a pose where the
-hand does not hold it (not :func:`cagekit.plotting.selection.held_mask` at the nearest grid pose).
+hand does not hold it (not :func:`cagekit.energy.basins.held_mask` at the nearest grid pose).
 
 The summary restricts the settle error and direction statistics to trials whose local minimum is
 distinct (:func:`predict.is_distinct`; a plateau, such as a loose cage where U = 0 over a region,
@@ -162,7 +162,7 @@ def sample_trial(hand: Hand, contact: Shape, rng: np.random.Generator, max_tries
 
 
 def _held_at(fld, idx: int, pose) -> bool:
-    from cagekit.plotting.selection import held_mask
+    from cagekit.energy.basins import held_mask
 
     g = fld.grid
     if not (g.x[0] - 1e-9 <= pose[0] <= g.x[-1] + 1e-9 and pose[1] <= g.y[-1] + 1e-9):

@@ -24,7 +24,7 @@ harmless on a field's grid but turns finite differences at steps of 0.002 into n
   with U = 0 over a region, or a flat valley): moving ``radius`` away from it in any of the
   lattice directions raises the energy by more than ``tie`` (or hits a wall).
 * :func:`global_minimum`: the deepest minimum where the hand holds the object
-  (:func:`cagekit.plotting.selection.settle` on the default pose grid), refined by :func:`descend`.
+  (:func:`cagekit.energy.basins.settle` on the default pose grid), refined by :func:`descend`.
 """
 
 from __future__ import annotations
@@ -318,9 +318,9 @@ def coarse_field(hand: Hand, shape: Shape, setpoint, nx: int = 24, ny: int = 12,
 
 
 def global_minimum(probe: EnergyProbe, field, input_index: int, L: float = 1.0) -> tuple[Descent | None, bool]:
-    """The deepest held minimum (:func:`cagekit.plotting.selection.settle` on ``field``) refined by
+    """The deepest held minimum (:func:`cagekit.energy.basins.settle` on ``field``) refined by
     :func:`descend`; returns ``(descent or None, held)``."""
-    from cagekit.plotting.selection import settle
+    from cagekit.energy.basins import settle
 
     st = settle(field, input_index)
     if st.pose is None:

@@ -184,7 +184,7 @@ class SpatialFinger(ChainArrays):
         lead = float(np.sum((self.weights * (self.hi - self.lo))[: self.n_lead]))
         if self.coupling is None:
             return lead
-        from cagekit.underactuated.tendon import motor_weight
+        from cagekit.kinematics.tendon import motor_weight
 
         return lead + float(motor_weight(self.planar_tendon_finger()))
 

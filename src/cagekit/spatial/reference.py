@@ -25,13 +25,13 @@ motor position a as an actuated coordinate,
          no link capsule overlaps the solid (one gap constraint per colliding link),
 
 and U* = that minimum minus the same function at the unobstructed rest (theta, the tendon rest of
-:func:`cagekit.underactuated.tendon.unobstructed`).  Admissibility as the planar under-actuated reference:
+:func:`cagekit.kinematics.tendon.unobstructed`).  Admissibility as the planar under-actuated reference:
 the open configuration's face-connected component of the free cells of a coarse grid (the lead axes cut at
 their set points, which are inserted; the tendon axes over their whole stops); the rest counts as reached
 (energy 0) when it is free and joined by a free straight path to a component corner of its cell; else the
 best few component cells (3 cells apart) seed SLSQP, and an optimum counts only when collision-free and
 joined to its seed by a collision-free straight path.  It shares no code with the fast coupled engine
-(:mod:`cagekit.energy.coupled`), only the tendon physics of :mod:`cagekit.underactuated.tendon` and the
+(:mod:`cagekit.energy.coupled`), only the tendon physics of :mod:`cagekit.kinematics.tendon` and the
 capsule kernels.
 """
 
@@ -153,7 +153,7 @@ def tendon_potential(finger: SpatialFinger, alpha, inputs) -> np.ndarray:
     The absolute potential of the module docstring for configurations (..., n_joints) at one input
     (lead set points..., u); U* subtracts its value at the unobstructed rest.
     """
-    from cagekit.underactuated.tendon import tendon_range
+    from cagekit.kinematics.tendon import tendon_range
 
     cp = finger.coupling
     (rp, rd), (kp, kd) = cp.pulley_radii, cp.stiffness
@@ -172,7 +172,7 @@ def _solve_coupled(finger: SpatialFinger, solid, pose, inputs, *, starts: int = 
     """Reference solution of one tendon-coupled spatial finger, pose and input (module docstring)."""
     from scipy import ndimage
 
-    from cagekit.underactuated.tendon import tendon_range, unobstructed
+    from cagekit.kinematics.tendon import tendon_range, unobstructed
 
     cp = finger.coupling
     (rp, rd), (kp, kd) = cp.pulley_radii, cp.stiffness

@@ -9,11 +9,11 @@ low-energy region where the hand holds the object shrinks and moves toward the t
 the circle being squeezed into the corner between them (:func:`closing_study`; figure:
 :func:`cagekit.plotting.underactuated.plot_closing_study`).
 
-The maps use the field conventions of ``cagekit plot field`` (:mod:`cagekit.plotting.field`):
+The maps use the field conventions of ``cagekit plot field`` (:mod:`cagekit.plotting.field`, computed by :mod:`cagekit.energy.basins`):
 the field also holds a library of thumb set points (``library`` per range), so that its valid
 poses are those every finger can reach; the object **settles** at the minimum-energy pose among
-those where the hand **holds** it (:func:`~cagekit.plotting.field.settle`,
-:func:`~cagekit.plotting.field.held_mask`: it cannot leave without climbing an energy barrier).
+those where the hand **holds** it (:func:`~cagekit.energy.basins.settle`,
+:func:`~cagekit.energy.basins.held_mask`: it cannot leave without climbing an energy barrier).
 The **low-energy region** of an input is the held poses with U* <= U*_settled + ``band`` times the
 finger's U_max; its centroid summarises where it lies.
 
@@ -105,7 +105,7 @@ def closing_study(hand="builtin:t42b", shape: Shape | None = None, tendon_inputs
         Thumb set points per joint range added to the field (they set the valid poses only).
     """
     from cagekit.energy.field import finger_setpoint_grid
-    from cagekit.plotting.field import held_mask, settle
+    from cagekit.energy.basins import held_mask, settle
 
     h = load_hand(hand)
     if len(h.fingers) != 2 or h.fingers[0].coupling is None:
