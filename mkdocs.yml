@@ -27,6 +27,7 @@ nav:
   - "Importing MJCF / URDF": import.md
   - Command line: cli.md
   - API reference: api.md
+  - Architecture: architecture.md
   - Studies:
       - Planar design study: design.md
       - The T42 in metres: t42.md

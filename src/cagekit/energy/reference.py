@@ -125,7 +125,7 @@ def solve_finger(finger: Finger, shape: Shape, pose, setpoint, *, starts: int = 
         Number of SLSQP starts drawn from the best coarse configurations.
     """
     if finger.coupling is not None:  # tendon-driven (under-actuated) finger: its own program
-        from cagekit.underactuated.energy import solve_finger as solve_coupled_finger
+        from cagekit.energy.tendon_reference import solve_finger as solve_coupled_finger
 
         return solve_coupled_finger(finger, shape, pose, setpoint, starts=starts)
     return solve_box_program(finger, shape, pose, setpoint, starts=starts, problem=_Problem,

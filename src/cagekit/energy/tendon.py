@@ -51,7 +51,7 @@ the refinement alternates two one-dimensional searches: Brent's method over one 
 free interval reached from the current configuration, with the other joint moved from the current
 value toward its closed-form best value until it touches (regula falsi on the signed gap kernels).  Every
 configuration it visits is joined to the grid cell by collision-free axis-aligned moves, so it stays
-in the open component.  The reference (:func:`cagekit.underactuated.energy.solve_finger`) solves the
+in the open component.  The reference (:func:`cagekit.energy.tendon_reference.solve_finger`) solves the
 smooth program in (x, a) above directly with SLSQP, one non-penetration constraint per link, from the
 best coarse cells of the labelled component (as :mod:`cagekit.energy.reference`).  Tests hold the two together.
 """

@@ -36,7 +36,7 @@ tendon, whose input is normalised to [0, 1] (see :mod:`cagekit.underactuated`)::
         stiffness: [0.025, 0.025]         # k_p, k_d (> 0, torque per rad; springs at rest at the open stops)
         tension: 1.57                     # optional: the motor's largest tendon tension (> 0, force units);
                                           # default twice the largest free-swing tension (see
-                                          # cagekit.underactuated.default_tension)
+                                          # cagekit.kinematics.tendon.default_tension)
 
 The joints' ``torque`` and ``transmission`` do not apply to a coupled finger (its only motor is the
 tendon's) and are rejected there.

@@ -224,7 +224,7 @@ class _Writer:
     def tendon(self, k: int, f: Finger) -> None:
         """A coupled finger's tendon: a fixed tendon of length r_p theta_p + r_d theta_d (pulleys of
         constant radius) and a position servo that can only pull, with at most the motor's tension."""
-        from cagekit.underactuated.tendon import tendon_range
+        from cagekit.kinematics.tendon import tendon_range
 
         (rp, rd), T = f.coupling.pulley_radii, f.coupling.tension
         e0, e_max = tendon_offset(f), tendon_range(f)

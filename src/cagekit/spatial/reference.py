@@ -15,7 +15,7 @@ reference, it allows any path within the box, the fast engine only closing moves
 against it (tests/spatial).
 
 **Tendon-coupled fingers** (``finger.coupling``; :mod:`cagekit.spatial.tendon`) are solved by the program of
-the planar under-actuated reference (:func:`cagekit.underactuated.energy.solve_finger`, whose module
+the planar under-actuated reference (:func:`cagekit.energy.tendon_reference.solve_finger`, whose module
 docstring derives it), extended by the lead joints with their own motors as :mod:`cagekit.energy.coupled`
 states it: for lead set points theta and tendon input u (S = u e_max), over z = (alpha, a) with the tendon
 motor position a as an actuated coordinate,
