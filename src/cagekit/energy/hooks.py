@@ -59,26 +59,32 @@ def _impl(model_type, name):
 
 # --- the four model hooks: Python stubs, resolved per model class at compile time ---------------------------
 def pose_context(model, scene, pose_row):  # pragma: no cover - compiled only
+    """Precomputes what the tests need for one object pose (cosines, a rotation matrix ...); returns ``ctx``."""
     raise NotImplementedError("compiled hook")
 
 
 def config_free(alpha, model, scene, ctx):  # pragma: no cover - compiled only
+    """True when no link of configuration ``alpha`` overlaps the object (touching allowed)."""
     raise NotImplementedError("compiled hook")
 
 
 def free_grid(G, sizes, model, scene, ctx, free):  # pragma: no cover - compiled only
+    """Fills ``free`` with the collision-free mask over the joint grid ``G`` (C order)."""
     raise NotImplementedError("compiled hook")
 
 
 def out_of_reach(model, scene, ctx, G, sizes):  # pragma: no cover - compiled only
+    """True only when no configuration in the joint ranges can touch the object (a cheap bound)."""
     raise NotImplementedError("compiled hook")
 
 
 def cell_gaps(G, sizes, model, scene, ctx, gap):  # pragma: no cover - compiled only
+    """Fills ``gap`` with a lower bound of each grid cell's smallest link gap (free iff gap >= -TOL_CONTACT)."""
     raise NotImplementedError("compiled hook")
 
 
 def gap_from(alpha, j0, model, scene, ctx):  # pragma: no cover - compiled only
+    """A lower bound of the gap of links j0..n-1 (those that move with joint j0) at ``alpha``."""
     raise NotImplementedError("compiled hook")
 
 
