@@ -5,7 +5,9 @@ reproducibility: this takes ``--sample`` designs at random (seeded) from the sto
 this process with the store's own configuration, and reports the largest difference of H and of the
 per-object values.  ``identical`` is true when every re-scored H equals the stored one exactly.
 
-Usage: python benchmarks/recheck_sweep.py SWEEP.sqlite [--sample 40] [--seed 0] [--workers 2]
+Usage: python benchmarks/recheck_sweep.py SWEEP.sqlite [--sample 40] [--seed 0] [--workers 2] [--stage refine]
+
+``--stage refine`` re-checks the refinement stage (its own configuration, stored with it) instead of the screening.
 """
 
 from __future__ import annotations
@@ -31,8 +33,9 @@ def main() -> None:
     ap.add_argument("--sample", type=int, default=40)
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--stage", default="", help="the store's stage: '' (the screening, default) or 'refine'")
     a = ap.parse_args()
-    store = SweepStore.open(a.sweep)
+    store = SweepStore.open(a.sweep, a.stage)
     config = store.meta()["config"]
     designs = sorted((d for d in store.designs() if d["score"] is not None), key=lambda d: d["id"])
     rng = np.random.default_rng(a.seed)
@@ -46,7 +49,7 @@ def main() -> None:
     diffs = {i: abs(new[i] - stored[i]) for i in stored}
     worst = max(diffs, key=lambda i: diffs[i])
     print(json.dumps({
-        "benchmark": "sweep_recheck", "sweep": a.sweep, "sample": len(pick), "seed": a.seed,
+        "benchmark": "sweep_recheck", "sweep": a.sweep, "stage": a.stage or "screening", "sample": len(pick), "seed": a.seed,
         "elapsed_s": round(time.perf_counter() - t0, 1),
         "identical": all(new[i] == stored[i] for i in stored),
         "n_different": sum(new[i] != stored[i] for i in stored),
