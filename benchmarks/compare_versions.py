@@ -4,7 +4,7 @@ Each benchmark script (one JSON object on stdout) runs ``--repeat`` times with `
 ``PYTHONPATH=NEW``, alternately (these machines are noisy; alternation spreads the noise over both).  Every
 numeric leaf whose key names a time (``*_s``, ``*_ms``, ``*time*``, ``seconds``) is collected; the result is,
 per benchmark and key, the median over repeats of each version and ``ratio = new / old`` (> 1: slower).
-Compile-time keys (``warmup``, ``compile``) are left out.
+Compile-time keys (``warmup``, ``compile``), targets and rates (``*_per_s``) are left out.
 
 Usage: python benchmarks/compare_versions.py OLD_SRC NEW_SRC [--repeat 3] -- "bench_engine.py" "bench_metric.py --per-joint 4" ...
 """
@@ -34,8 +34,8 @@ def _times(obj, prefix="") -> dict[str, float]:
     elif isinstance(obj, (int, float)) and not isinstance(obj, bool):
         key = prefix[:-1]
         last = key.rsplit(".", 1)[-1]
-        timed = last.endswith(("_s", "_ms")) or "time" in last or last == "seconds"
-        if timed and not any(w in key for w in ("warmup", "warm_up", "compile")):
+        timed = (last.endswith(("_s", "_ms")) and not last.endswith("_per_s")) or "time" in last or last == "seconds"
+        if timed and not any(w in key for w in ("warmup", "warm_up", "compile", "target")):
             out[key] = float(obj)
     return out
 
@@ -44,7 +44,16 @@ def _run(src: str, script: str) -> dict[str, float]:
     env = dict(os.environ, PYTHONPATH=src)
     argv = [sys.executable, str(HERE / shlex.split(script)[0]), *shlex.split(script)[1:]]
     res = subprocess.run(argv, env=env, capture_output=True, text=True, check=True)
-    return _times(json.loads(res.stdout))
+    # one JSON object, or several written one after another (progress objects, then the result)
+    dec, text, pos, objs = json.JSONDecoder(), res.stdout, 0, []
+    while True:
+        while pos < len(text) and text[pos].isspace():
+            pos += 1
+        if pos >= len(text):
+            break
+        obj, pos = dec.raw_decode(text, pos)
+        objs.append(obj)
+    return _times(objs[0] if len(objs) == 1 else objs)
 
 
 def main() -> None:

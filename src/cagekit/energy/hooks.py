@@ -9,6 +9,7 @@ time (``numba.extending.overload``).  :func:`borrow` drops reference counting fr
 
 from __future__ import annotations
 
+import sys
 from collections import namedtuple
 
 from numba.core import cgutils, types
@@ -32,7 +33,9 @@ def model_record(name: str, fields: str, summary: str, attributes: str) -> type:
     and the numpydoc ``attributes`` entries of the other fields (the ``types`` entry is common to every model)."""
     if fields.split()[0] != "types":
         raise ValueError("a model record starts with its joint types")
-    cls = namedtuple(name, fields)
+    # The class must live in the calling module (where it is bound to ``name``): Numba's on-disk cache pickles
+    # the argument types by reference, and a class it cannot find again means a recompile in every process.
+    cls = namedtuple(name, fields, module=sys._getframe(1).f_globals["__name__"])
     cls.__doc__ = (f"{summary}\n\nAttributes\n----------\ntypes : (n,) int64\n"
                    f"    Joint types, 0 = revolute, 1 = prismatic.\n{attributes}")
     return cls
