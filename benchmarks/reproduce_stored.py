@@ -6,8 +6,8 @@ Prints one JSON object.  Parts (each optional):
   scored again; compared exactly with the stored ``best_c_T``.
 - ``--spatial NAME ...``: the spatial M_avg of those hands at the stored run's preset and workspace
   (``docs/spatial_rank_fast_2026-12.json``), per cube and averaged; compared exactly.
-- ``--fingerprint OUT.json``: every built-in spatial hand on a small workspace (3 x 3 x 1 positions x 1
-  orientation, the fast preset's inputs), the per-cube M_avg written as exact hex floats.  Run it with two
+- ``--fingerprint OUT.json``: every built-in spatial hand with the fast preset's positions and inputs, one
+  orientation and one cube (side 0.3): M_avg and every pose's radius written as exact hex floats.  Run it with two
   versions of the code (e.g. ``PYTHONPATH=/old/checkout/src``) and compare with ``--compare A.json B.json``.
 
 The planar sweep's stored results are re-checked by ``benchmarks/recheck_sweep.py STORE``.
@@ -64,8 +64,10 @@ def fingerprint(path: str) -> dict:
 
     out = {}
     for name in HANDS:
-        res = hand_m_avg(f"spatial:{name}", preset="fast", n=(3, 3, 1), n_orient=1)
-        out[name] = [float(o.m_avg).hex() for o in res.objects] + [float(res.m_avg).hex()] + [float(x).hex() for o in res.objects for x in o.radius.ravel()]
+        res = hand_m_avg(f"spatial:{name}", ["cube:side=0.3"], preset="fast", n_orient=1)
+        radii = [float(x).hex() for o in res.objects for x in o.radius.ravel()]
+        out[name] = {"M_avg": float(res.m_avg).hex(), "positive": sum(float.fromhex(r) > 0 for r in radii),
+                     "radius": radii}
     Path(path).write_text(json.dumps(out, indent=1))
     return {"written": path, "hands": len(out)}
 
