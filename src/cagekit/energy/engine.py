@@ -62,7 +62,7 @@ from __future__ import annotations
 import numpy as np
 
 from cagekit.energy.closing import field_kernel
-from cagekit.energy.hooks import (_IMPLS, borrow, cell_gaps, check_registered, config_free,  # noqa: F401
+from cagekit.energy.hooks import (borrow, cell_gaps, check_registered, config_free,  # noqa: F401
                                   free_grid, gap_from, out_of_reach, pose_context, register_model,
                                   registered_models)
 from cagekit.energy.jointgrids import (MAX_INSERTED, grid_index, insert_setpoints, joint_grid,  # noqa: F401
