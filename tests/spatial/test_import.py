@@ -207,6 +207,7 @@ def test_mjcf_coupling_within_a_finger_follows(tmp_path):
 
 
 def test_mjcf_actuated_fixed_tendon_refused(tmp_path):
+    """A tendon over two fingers' joints that no equality joins is not cagekit's tendon (one finger's pair)."""
     body = ("<body name='{n}' pos='{x} 0 0'><joint name='{n}j' axis='0 1 0' range='0 1'/>"
             "<geom type='capsule' fromto='0 0 0 0 0 0.05' size='0.01'/></body>")
     xml = ("<mujoco><worldbody><body name='palm'><geom type='box' size='0.05 0.05 0.01'/>"
@@ -215,5 +216,5 @@ def test_mjcf_actuated_fixed_tendon_refused(tmp_path):
            "</fixed></tendon><actuator><position name='m' tendon='t' kp='1'/></actuator></mujoco>")
     p = tmp_path / "t.xml"
     p.write_text(xml)
-    with pytest.raises(UserError, match="drives the fixed tendon t over joints aj, bj"):
+    with pytest.raises(UserError, match="drives the fixed tendon t over joints aj, bj: it spans fingers a, b"):
         _import(p, "mjcf")

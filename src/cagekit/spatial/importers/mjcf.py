@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from cagekit.errors import UserError
-from cagekit.spatial.importers.tree import Geom, Joint, Link, Tree
+from cagekit.spatial.importers.tree import Geom, Joint, Link, Tendon, Tree, _warn
 
 __all__ = ["read_mjcf", "compile_without_meshes"]
 
@@ -79,21 +79,37 @@ def read_mjcf(path: str) -> Tree:
         root = None
     else:
         root = name(OB, tops[0])
-    # torques from actuators on joints (rule 4)
-    torque = {}
+    # torques from actuators on joints (rule 4); actuated fixed tendons (rule 3)
+    OT, OA = mujoco.mjtObj.mjOBJ_TENDON, mujoco.mjtObj.mjOBJ_ACTUATOR
+    torque, actuated = {}, set()
+    tendon_names = [mujoco.mj_id2name(m, OT, t) or f"tendon{t}" for t in range(m.ntendon)]
+
+    def tendon_joints(t):
+        """[(joint name, coefficient)] of fixed tendon t, None for a spatial tendon."""
+        adr, num = int(m.tendon_adr[t]), int(m.tendon_num[t])
+        if any(m.wrap_type[w] != mujoco.mjtWrap.mjWRAP_JOINT for w in range(adr, adr + num)):
+            return None
+        return [(name(OJ, int(m.wrap_objid[w])), float(m.wrap_prm[w])) for w in range(adr, adr + num)]
+
+    tendons = []
     for a in range(m.nu):
-        if m.actuator_trntype[a] == mujoco.mjtTrn.mjTRN_JOINT and m.actuator_forcelimited[a]:
+        aname = mujoco.mj_id2name(m, OA, a) or f"actuator{a}"
+        force = (tuple(float(v) for v in m.actuator_forcerange[a]) if m.actuator_forcelimited[a] else None)
+        if m.actuator_trntype[a] == mujoco.mjtTrn.mjTRN_JOINT:
             j = int(m.actuator_trnid[a, 0])
-            torque[j] = abs(float(m.actuator_gear[a, 0])) * float(np.max(np.abs(m.actuator_forcerange[a])))
+            actuated.add(j)
+            if force is not None:
+                torque[j] = abs(float(m.actuator_gear[a, 0])) * float(np.max(np.abs(force)))
         elif m.actuator_trntype[a] == mujoco.mjtTrn.mjTRN_TENDON:
             t = int(m.actuator_trnid[a, 0])
-            adr, num = m.tendon_adr[t], m.tendon_num[t]
-            js = [name(OJ, int(m.wrap_objid[w])) for w in range(adr, adr + num)
-                  if m.wrap_type[w] == mujoco.mjtWrap.mjWRAP_JOINT]
-            tname = mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_TENDON, t) or f"tendon{t}"
-            tendon_msg = (f"actuator {mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_ACTUATOR, a) or a} drives the fixed "
-                          f"tendon {tname} over joints {', '.join(js)}: tendon-driven couplings are not imported")
-            torque.setdefault("tendons", []).append(tendon_msg)
+            js = tendon_joints(t)
+            if js is None:
+                raise UserError(f"actuator {aname} drives the spatial tendon {tendon_names[t]} (routed over sites or "
+                                "geoms); cagekit imports fixed tendons (joint coefficients) only", source=src)
+            if force is None and m.tendon_actfrclimited[t]:
+                force = tuple(float(v) for v in m.tendon_actfrcrange[t])
+            tendons.append(Tendon(tendon_names[t], aname, js, float(m.actuator_gear[a, 0]), force,
+                                  float(m.tendon_stiffness[t]), bool(m.tendon_limited[t])))
     for j in range(m.njnt):
         if j not in torque and m.jnt_actfrclimited[j]:
             torque[j] = float(np.max(np.abs(m.jnt_actfrcrange[j])))
@@ -131,7 +147,9 @@ def read_mjcf(path: str) -> Tree:
                 links[lname] = Link(lname)
                 rng = tuple(float(v) for v in m.jnt_range[j]) if m.jnt_limited[j] else None
                 joints.append(Joint(jname, "R" if jt == mujoco.mjtJoint.mjJNT_HINGE else "P", cur, lname, origin,
-                                    np.asarray(m.jnt_axis[j], dtype=float), rng, torque.get(j)))
+                                    np.asarray(m.jnt_axis[j], dtype=float), rng, torque.get(j),
+                                    float(m.jnt_stiffness[j]), float(m.qpos_spring[m.jnt_qposadr[j]]),
+                                    j in actuated))
                 cur, anchor = lname, p
         last_anchor[b] = anchor
         link_of[b] = cur
@@ -147,6 +165,7 @@ def read_mjcf(path: str) -> Tree:
             links[cur].geoms.append(Geom(kind, _T(-anchor) @ _T(m.geom_pos[g], m.geom_quat[g]), size))
     # closed loops and couplings (rule 3)
     loops, couplings = [], []
+    held = {}  # tendon name -> the equality that holds its length
 
     def path_joints(b):
         out = []
@@ -174,12 +193,58 @@ def read_mjcf(path: str) -> Tree:
             if np.any(np.abs(c[2:]) > 0):
                 raise UserError(f"{ename}: joints {name(OJ, j1)} and {name(OJ, j2)} are coupled by a nonlinear "
                                 "polynomial; only linear couplings are imported", source=src)
-            couplings.append((name(OJ, j1), name(OJ, j2), float(c[1]), float(c[0])))
+            # MuJoCo: q1 - q1_0 = a0 + a1 (q2 - q2_0), the references at qpos0
+            q01, q02 = float(m.qpos0[m.jnt_qposadr[j1]]), float(m.qpos0[m.jnt_qposadr[j2]])
+            couplings.append((name(OJ, j1), name(OJ, j2), float(c[1]), float(q01 + c[0] - c[1] * q02)))
+        elif et == mujoco.mjtEq.mjEQ_TENDON:
+            couplings.append(_tendon_equality(m, e, ename, tendon_joints, tendon_names, held, src))
         else:
-            raise UserError(f"{ename}: equality type {et} (tendon / flex) is not imported", source=src)
-    if not loops and "tendons" in torque:
-        raise UserError(torque["tendons"][0], source=src)
+            raise UserError(f"{ename}: equality type {et} (flex) is not imported", source=src)
+    for t in tendons:
+        if t.name in held:
+            raise UserError(f"actuator {t.actuator} drives the fixed tendon {t.name}, whose length the equality "
+                            f"{held[t.name]} holds: not imported", source=src)
+    driven = {t.name for t in tendons}
+    for t, tn in enumerate(tendon_names):
+        if tn not in driven and tn not in held and (m.tendon_stiffness[t] > 0 or m.tendon_limited[t]):
+            what = " and ".join(w for w, on in (("stiffness", m.tendon_stiffness[t] > 0),
+                                                ("length limit", m.tendon_limited[t])) if on)
+            _warn(f"tendon {tn} (no actuator): its {what} is ignored (not part of cagekit's model)", src)
     if root is None:
         root = "world"
         links.setdefault("world", Link("world"))
-    return Tree(links, joints, root, couplings, loops, src)
+    return Tree(links, joints, root, couplings, loops, src, tendons)
+
+
+def _tendon_equality(m, e, ename, tendon_joints, tendon_names, held, src):
+    """The joint coupling (a, b, ratio, offset), q_a = offset + ratio q_b, of a tendon equality (rule 3).
+
+    MuJoCo holds L1 - L1_0 = a0 + a1 (L2 - L2_0) (L_0: the lengths at qpos0; without tendon2, L1 - L1_0 = a0).
+    Over fixed tendons this is one linear equation sum_i w_i q_i = b; it is a coupling when it involves
+    exactly two joints."""
+    t1, t2 = int(m.eq_obj1id[e]), int(m.eq_obj2id[e])
+    c = np.asarray(m.eq_data[e, :5], dtype=float)
+    names = [tendon_names[t1]] + ([tendon_names[t2]] if t2 >= 0 else [])
+    what = f"{ename}: the tendon equality of {' and '.join(names)}"
+    if t2 >= 0 and np.any(np.abs(c[2:]) > 0):
+        raise UserError(f"{what} is a nonlinear polynomial; only linear couplings are imported", source=src)
+    w, q0 = {}, {}
+    for t, scale in ((t1, 1.0), (t2, -float(c[1]))):
+        if t < 0:
+            continue
+        js = tendon_joints(t)
+        if js is None:
+            raise UserError(f"{what}: {tendon_names[t]} is a spatial tendon; only fixed tendons are imported",
+                            source=src)
+        held[tendon_names[t]] = ename
+        for jn, coef in js:
+            w[jn] = w.get(jn, 0.0) + scale * coef
+    jid = {jn: int(m.joint(jn).id) for jn in w}
+    w = {jn: v for jn, v in w.items() if abs(v) > 1e-12}
+    b = float(c[0]) + sum(v * float(m.qpos0[m.jnt_qposadr[jid[jn]]]) for jn, v in w.items())
+    if len(w) != 2:
+        kind = "holds joint" if len(w) == 1 else "couples joints"
+        raise UserError(f"{what} {kind} {', '.join(w) or '(none)'}: cagekit couples two joints (q_a = offset + "
+                        "ratio q_b); not imported", source=src)
+    (a, wa), (bn, wb) = w.items()
+    return (a, bn, -wb / wa, b / wa)
