@@ -17,7 +17,8 @@ from cagekit.sim import require_mujoco
 from cagekit.sim.engine import ramp_servos
 from cagekit.sim.params import SimParams
 from cagekit.sim.release import SpatialRelease
-from cagekit.sim.spatial_mjcf import OBJECT_JOINT, joint_name, spatial_finger_length, spatial_hand_mjcf
+from cagekit.sim.spatial_mjcf import (OBJECT_JOINT, actuator_names, as_chain, chain_config, joint_name,
+                                      servo_commands, spatial_finger_length, spatial_hand_mjcf)
 
 __all__ = ["SpatialSim", "SpatialRelease", "quat_to_rotvec", "pose_delta"]
 
@@ -51,15 +52,15 @@ class SpatialSim:
         self.data = mujoco.MjData(m)
         self.L = spatial_finger_length(hand)
         self.rho = solid.radius
-        self.qadr = np.array([int(m.joint(joint_name(k, i)).qposadr[0]) for k, f in enumerate(hand.fingers)
-                              for i in range(f.n_joints)])
-        self.dadr = np.array([int(m.joint(joint_name(k, i)).dofadr[0]) for k, f in enumerate(hand.fingers)
-                              for i in range(f.n_joints)])
-        self.acts = np.array([int(m.actuator(f"a_{joint_name(k, i)}").id) for k, f in enumerate(hand.fingers)
-                              for i in range(f.n_joints)])
-        self.slide = np.array([m.jnt_type[m.joint(joint_name(k, i)).id] == mujoco.mjtJoint.mjJNT_SLIDE
-                               for k, f in enumerate(hand.fingers) for i in range(f.n_joints)])
-        self.lo = np.concatenate([f.lo for f in hand.fingers])
+        # every chain joint (coupled and tendon joints included), and the actuators in cagekit's input order
+        names = [joint_name(k, i) for k, f in enumerate(hand.fingers) for i in range(as_chain(f).n_chain)]
+        self.qadr = np.array([int(m.joint(n).qposadr[0]) for n in names])
+        self.dadr = np.array([int(m.joint(n).dofadr[0]) for n in names])
+        self.slide = np.array([m.jnt_type[m.joint(n).id] == mujoco.mjtJoint.mjJNT_SLIDE for n in names])
+        self.acts = np.array([int(m.actuator(a).id) for k, f in enumerate(hand.fingers)
+                              for a in actuator_names(k, f)])
+        self.open_q = np.concatenate([chain_config(f, f.lo) for f in hand.fingers])
+        self.open_ctrl = self.commands(np.concatenate([f.input_lo for f in hand.fingers]))
         self.pos_adr = np.array([int(m.joint(n).qposadr[0]) for n in ("object_x", "object_y", "object_z")])
         self.rot_adr = int(m.joint(OBJECT_JOINT).qposadr[0])
         self.obj_dadr = np.arange(int(m.joint("object_x").dofadr[0]), int(m.joint(OBJECT_JOINT).dofadr[0]) + 3)
@@ -69,6 +70,20 @@ class SpatialSim:
         self.palm_geom = int(m.geom("palm").id)
         px, py = hand.palm
         self.reach = self.L + max(px, py)
+
+    def commands(self, inputs) -> np.ndarray:
+        """The actuators' ``ctrl`` for cagekit hand inputs (n_actuators,: per finger its set points, a tendon's
+        u in [0, 1]; the joints of a shared input each listed, as :attr:`SpatialFinger.n_actuators` counts)."""
+        out, k = [], 0
+        inputs = np.asarray(inputs, dtype=float)
+        for f in self.hand.fingers:
+            out.append(servo_commands(f, inputs[k:k + f.n_actuators]))
+            k += f.n_actuators
+        return np.concatenate(out)
+
+    def joint_values(self) -> np.ndarray:
+        """Every chain joint's value now (hand order)."""
+        return self.data.qpos[self.qadr].copy()
 
     def object_pose(self) -> np.ndarray:
         d = self.data
@@ -83,12 +98,12 @@ class SpatialSim:
         mj.mj_resetData(self.model, d)
         pose = np.asarray(pose, dtype=float)
         q = _quat(rotation_matrix(pose[3:]))
-        d.qpos[self.qadr] = self.lo
+        d.qpos[self.qadr] = self.open_q
         d.qpos[self.pos_adr] = pose[:3]
         d.qpos[self.rot_adr:self.rot_adr + 4] = q
         d.mocap_pos[self.holder] = pose[:3]
         d.mocap_quat[self.holder] = q
-        d.ctrl[self.acts] = self.lo
+        d.ctrl[self.acts] = self.open_ctrl
         d.eq_active[self.hold_id] = 0
         mj.mj_forward(self.model, d)
 
@@ -100,12 +115,12 @@ class SpatialSim:
     def _run(self, seconds: float) -> None:
         self._mj.mj_step(self.model, self.data, nstep=max(1, int(round(seconds / self.model.opt.timestep))))
 
-    def close(self, joints, max_time: float = 5.0, chunk: float = 0.01, still: float = 1e-3) -> float:
-        """Ramp the servo commands to the joint set points ``joints`` (n_joints,) with the object held."""
+    def close(self, inputs, max_time: float = 5.0, chunk: float = 0.01, still: float = 1e-3) -> float:
+        """Ramp the servo commands to the hand inputs ``inputs`` (:meth:`commands`) with the object held."""
         d = self.data
         pose = self.object_pose()
         d.eq_active[self.hold_id] = 1
-        t = ramp_servos(self._run, d, self.acts, np.asarray(joints, dtype=float), self.dadr,
+        t = ramp_servos(self._run, d, self.acts, self.commands(inputs), self.dadr,
                         np.where(self.slide, self.L, 1.0), max(self.params.close_time, chunk), max_time, chunk,
                         still)
         d.eq_active[self.hold_id] = 0
@@ -151,8 +166,8 @@ class SpatialSim:
                     break
         return SpatialRelease(np.array(times), np.array(poses), rested, first, self.contacts(), left)
 
-    def settle(self, pose, joints, **kw) -> SpatialRelease:
-        """Place at ``pose``, close on the held object to ``joints``, release, simulate to rest."""
+    def settle(self, pose, inputs, **kw) -> SpatialRelease:
+        """Place at ``pose``, close on the held object to the hand ``inputs``, release, simulate to rest."""
         self.place(pose)
-        self.close(joints)
+        self.close(inputs)
         return self.release(**kw)

@@ -3,7 +3,8 @@ spatial hand; the documentation (The model, Physics validation)).
 
 Per trial (seeded; the same trials at every friction):
 
-1. **Input**: joint set points uniform in the joint ranges (joints of one shared input alike).
+1. **Input**: set points uniform in the actuators' ranges (joints of one shared input alike; a tendon's
+   input u uniform in [0, 1]; a coupled joint follows its driver).
 2. **Start pose**: among ``candidates`` random poses (positions over the palm, x, y in +-palm, z from
    resting on the palm up to 0.6 finger lengths above it; random orientations), one where the object
    overlaps neither the palm nor an open finger and the commanded fingers touch it (U* > 0).
@@ -55,13 +56,14 @@ def _symmetries(solid) -> np.ndarray:
 
 
 class SpatialProbe:
-    """Hand energy U*(pose) of one joint set point (the fast engine, per finger summed; module docstring)."""
+    """Hand energy U*(pose) of one hand input (per finger its set points, a tendon's u; the fast engine, per
+    finger summed; module docstring)."""
 
-    def __init__(self, hand, solid, joints, budget: int = 4000):
+    def __init__(self, hand, solid, inputs, budget: int = 4000):
         from cagekit.spatial.engine import default_sizes
 
         self.hand, self.solid = hand, solid
-        self.sp = _split_joints(hand, joints)
+        self.sp = _split_inputs(hand, inputs)
         self.sizes = [default_sizes(f, budget) for f in hand.fingers]
         self.rho = solid.radius
 
@@ -94,11 +96,11 @@ class SpatialProbe:
         return stencil_force(self.energy(st), 6, h, 6)
 
 
-def _split_joints(hand, joints):
+def _split_inputs(hand, inputs):
     out, k = [], 0
     for f in hand.fingers:
-        out.append(np.asarray(joints[k:k + f.n_joints], dtype=float))
-        k += f.n_joints
+        out.append(np.asarray(inputs[k:k + f.n_actuators], dtype=float))
+        k += f.n_actuators
     return out
 
 
@@ -144,9 +146,9 @@ class SpatialTrial:
 
 
 def _sample(hand, solid, rng, candidates: int, max_tries: int = 50):
-    lo = np.concatenate([f.lo for f in hand.fingers])
-    hi = np.concatenate([f.hi for f in hand.fingers])
-    offs = np.cumsum([0] + [f.n_joints for f in hand.fingers])
+    lo = np.concatenate([f.input_lo for f in hand.fingers])
+    hi = np.concatenate([f.input_hi for f in hand.fingers])
+    offs = np.cumsum([0] + [f.n_actuators for f in hand.fingers])
     L = _L(hand)
     px, py = hand.palm
     u_max = hand.u_max

@@ -481,8 +481,8 @@ def dh_finger(fd: dict, pr: dict, length: float, src: str) -> dict:
         if min(abs(d), abs(a)) > tol:
             to = "the fingertip" if last else f"joint {js[i + 1]['name']}"
             raise UserError(f"{what}: cagekit's tendon fingers are DH chains with straight links, and the link from "
-                            f"joint {js[i]['name']} to {to} bends ({abs(d):.3g} along the joint axis, then {abs(a):.3g} "
-                            "across)", source=src)
+                            f"joint {js[i]['name']} to {to} bends ({abs(d):.3g} along the joint axis, then "
+                            f"{abs(a):.3g} across)", source=src)
         alpha = math.atan2(float(np.cross(z, z_new) @ x), float(z @ z_new))
         if x_prev is None:
             x0, theta = x, 0.0
