@@ -41,13 +41,10 @@ def test_spatial_validate_refusals(capsys):
 
     assert main(["validate", "spatial:model_b", "--object", "cube:side=0.3", "--protocol", "free"]) == 2
     assert "held protocol only" in capsys.readouterr().err
-    assert main(["validate", "spatial:t42", "--object", "cube:side=0.3", "--trials", "1"]) == 2
-    assert "tendon-driven" in capsys.readouterr().err
 
 
 def test_tendon_hand_one_trial():
-    """The T42 (two tendon fingers) through the validation's API (the CLI still refuses tendon hands, in
-    cagekit.cli._spatial_sim): inputs are the tendon inputs u, the export's tendon servos close the fingers, and
+    """The T42 (two tendon fingers) through the validation's API: inputs are the tendon inputs u, the export's tendon servos close the fingers, and
     the object's first motion follows -grad U (seed 1: cosine measured 0.995; > 0.9 asserted), resting 0.014 L
     from the model's descent (a loose cage: U = 0 there, so the trial is not 'distinct'; < 0.1 asserted)."""
     from cagekit.sim.spatial_validate import run_spatial_experiment
@@ -59,3 +56,15 @@ def test_tendon_hand_one_trial():
     assert len(tr["joints"]) == hand.n_actuators == 2 and all(0 <= u <= 1 for u in tr["joints"])
     s = tr["sims"][0]
     assert s["rested"] and s["cosine"] > 0.9 and s["settle_error"] < 0.1
+
+
+def test_tendon_hand_from_the_cli(tmp_path, capsys):
+    """`cagekit validate spatial:t42` runs (the export's tendon servos): one trial, JSON rows as for other hands."""
+    from cagekit.cli.main import main
+
+    out = tmp_path / "t42.json"
+    assert main(["validate", "spatial:t42", "--object", "cube:side=0.3", "--trials", "1", "--seed", "1",
+                 "--friction", "0", "--out", str(out), "--quiet"]) == 0
+    res = json.loads(out.read_text())
+    assert res["kind"] == "spatial" and len(res["trials"]) == 1
+    assert len(res["trials"][0]["joints"]) == 2

@@ -86,8 +86,6 @@ def run_spatial_validate(args) -> int:
             raise UserError(f"the results file must end in .json, got {args.out!r}", source="--out")
         check_out(args.out, "--out", "results")
     hand = load_spatial_hand(args.hand)
-    if hand.underactuated:
-        raise UserError("tendon-driven spatial fingers are not supported by the spatial validation", source=args.hand)
     solid = _solid(args.object)
     res = run_spatial_experiment(hand, solid, frictions, trials, args.seed, max_time=args.max_time,
                                  progress=not args.quiet)
