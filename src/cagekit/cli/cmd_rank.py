@@ -48,8 +48,9 @@ def register(subparsers) -> None:
                         "centre, and M_avg = the sum of the radii over it / its palm-free poses (unreachable poses "
                         "0); palm: sized to each hand's palm (the definition before 2026-12)")
     s.add_argument("--preset", choices=("test", "fast", "standard", "fine"), default="standard",
-                   help="resolution (default standard: the whole library in about 9 minutes on two cores, the "
-                        "Allegro in about 2.5; fast: a few minutes; test: seconds)")
+                   help="resolution (default standard; with the three default cubes on two cores, measured on a "
+                        "loaded machine: the Allegro 49 min and model_qf 13 min at standard, the whole library "
+                        "48 min at fast; test: seconds)")
     s.add_argument("--json", action="store_true", help="print one JSON object: {elapsed_s, preset, hands: [{name, actuators, "
                    "M_avg}, ...]}, the hands sorted by M_avg (highest first)")
     s.add_argument("--detail", action="store_true", help="with --json: per-hand times, pose counts and settings")
