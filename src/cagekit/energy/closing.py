@@ -62,18 +62,22 @@ def trivial_pose(p, lo, G, sizes, model, scene, ctx, reached, energy, displaced)
 
 
 @nb.njit(cache=True, parallel=True)
-def field_kernel(G, sizes, steps, move, lever, lo, w, model, scene, poses, theta, kidx, order, iters, energy,
+def field_kernel(G, sizes, steps, move, lever, lo, w, model, scene, poses, theta, kidx, order, reuse, iters, energy,
                  displaced):
-    """U* and alpha* for every (set point, pose): energy (S, P), displaced (S, P, n); poses in parallel."""
+    """U* and alpha* for every (set point, pose): energy (S, P), displaced (S, P, n); poses in parallel.
+
+    ``reuse``: a refined result may serve the set points below it (:func:`_solve_pose`); False solves each
+    set point on its own (the engine's ``independent`` mode).
+    """
     total, strides = grid_strides(sizes)
     for p in nb.prange(poses.shape[0]):
         _solve_pose(p, G, sizes, strides, total, steps, move, lever, lo, w, model, scene, poses, theta, kidx, order,
-                    iters, energy, displaced)
+                    reuse, iters, energy, displaced)
 
 
 @nb.njit(cache=True)
-def _solve_pose(p, G, sizes, strides, total, steps, move, lever, lo, w, model, scene, poses, theta, kidx, order, iters,
-                energy, displaced):
+def _solve_pose(p, G, sizes, strides, total, steps, move, lever, lo, w, model, scene, poses, theta, kidx, order, reuse,
+                iters, energy, displaced):
     """All set points at pose ``p`` (steps 1-4 of the module docstring)."""
     # Borrowed views (no reference counting) for the hot loops below; the caller holds the arrays.
     model = borrow(model)
@@ -180,6 +184,8 @@ def _solve_pose(p, G, sizes, strides, total, steps, move, lever, lo, w, model, s
     # serve the set points below: if alpha*(theta') <= theta for theta' >= theta, and the path to it
     # stayed below theta (pmax), it is admissible for theta, and the best there up to the error of
     # theta' (U*(theta) <= U*(theta') exactly); it is taken when it beats theta's grid optimum.
+    # Without ``reuse`` every set point is refined from its own grid optimum, so its result does not
+    # depend on the other set points of the batch (the engine's ``independent`` mode).
     for oi in range(S):
         i = order[oi]
         cell = 0
@@ -197,7 +203,7 @@ def _solve_pose(p, G, sizes, strides, total, steps, move, lever, lo, w, model, s
         else:
             src = -1
             vbest = best[cell]
-            for oj in range(oi):
+            for oj in range(oi if reuse else 0):
                 k = order[oj]
                 if not done[k]:
                     continue

@@ -145,7 +145,7 @@ def _coupled_pose(p, G, sizes, strides, total, steps, lo, hi, w, nl, c, model, s
 
 
 def solve_coupled_batch(model, scene, lo, hi, weights, n_lead: int, coupling, poses, inputs, rest, sizes, *,
-                        iters: int = 20, rounds: int = 3, seeds: int = 2):
+                        iters: int = 20, rounds: int = 3, seeds: int = 2, independent: bool = False):
     """Energies of a tendon-coupled finger over poses x inputs (module docstring).
 
     Parameters
@@ -162,6 +162,15 @@ def solve_coupled_batch(model, scene, lo, hi, weights, n_lead: int, coupling, po
     rest : (S, 2) float
         The unobstructed tendon rest per input (:func:`cagekit.kinematics.tendon.unobstructed`).
     sizes : (n,) int
+    independent : bool
+        The lead set points are not inserted into their axes (plain uniform axes of ``sizes``), so each
+        input's U* is a function of that input and the pose alone, not of the batch (every input is
+        already solved on its own; the open component within its lead box depends only on its own lead
+        cells).  As in :func:`cagekit.energy.engine.solve_batch` (``independent``); the cost here is
+        larger: the component is cut at the lead grid value below a lead set point, so a set point
+        between lead grid values can err far more than :data:`cagekit.spatial.tendon.SPREAD_TOL_MAX` (the
+        case of tests/spatial/test_tendon.py::test_spread_set_point_between_grid_values: 0.15 U_max).
+        Default False (the batch-dependent mode, unchanged).
 
     Returns
     -------
@@ -188,7 +197,8 @@ def solve_coupled_batch(model, scene, lo, hi, weights, n_lead: int, coupling, po
     target = np.ascontiguousarray(np.concatenate([inputs[:, :nl], rest], axis=1))
     # The lead set points join their axes (as in the linear engine), so a set point between two grid
     # values is not cut back to the one below; the tendon joints' theta (their upper stops) already are.
-    G, sz, steps, kidx = setpoint_axes(*joint_grid(lo, hi, sizes), theta)
+    # independent: no insertion, so the grid and each input's cells do not depend on the batch.
+    G, sz, steps, kidx = setpoint_axes(*joint_grid(lo, hi, sizes), theta, insert=not independent)
     energy = np.empty((len(inputs), len(poses)))
     displaced = np.empty((len(inputs), len(poses), n))
     _coupled_kernel(G, sz, steps, lo, hi, np.ascontiguousarray(weights, dtype=float), nl, c, model, scene,

@@ -53,6 +53,30 @@ and nothing is copied per model.  Note Numba's cache does not see edits to the m
 *other* files: after changing a model kernel, clear ``__pycache__`` (``find src -name '*.nb[ic]'
 -delete``).
 
+**The batch and the answer.**  By default a set point's result depends slightly on the other set points
+of its batch, for two reasons: (a) the batch's set-point values are inserted into the joint axes
+(:func:`~cagekit.energy.jointgrids.insert_setpoints`, when a joint has at most MAX_INSERTED distinct
+values), so the grid and its steps depend on the batch; (b) a refined result of a higher set point may
+serve the set points below it (the end of :func:`~cagekit.energy.closing._solve_pose`).  Insertion
+represents a corridor just below a set point; reuse takes a better admissible optimum than the set
+point's own refinement finds, and saves that refinement.
+``independent=True`` turns both off: plain uniform axes of ``sizes`` (:func:`joint_grid`) and every set
+point refined from its own grid optimum, so that U*(theta, q) is a function of theta and q alone (given
+the model and ``sizes``), bit for bit the same whether theta is evaluated alone, in a uniform grid of set
+points, or among arbitrary others.  Adaptive per-pose refinement of the actuation inputs (issue #17)
+needs exactly that: it adds set points around the ones that matter and compares energies across
+batches.  The cost: without insertion a corridor narrower than a grid step just below a set point (a
+link clearing the object by a hair at theta) may not be represented, so a set point between grid values
+can come out blocked where the reference reaches it (see insert_setpoints); and without reuse every
+contact set point is refined on its own.  Measured (issue #17, one thread): a planar RRR finger, 7 set
+points per joint (on the (49, 25, 25) joint grid, so only the reuse differs), 15 x 15 poses, 72 % of the
+pairs in contact: at most 7e-7 U_max from the default mode, 3.5 times its time; a Model B finger (P R R,
+5 set points per joint, mostly between grid values): 113 of 55000 pairs differ by more than 1e-6 U_max,
+by up to 0.35 U_max (corridors just below a set point; the reference is closer to the default mode in
+87 of them, to the independent one in 26), in the same time.  Set points on joint-grid values avoid the
+corridor cost.  The default stays the batch-dependent mode (stored results and running sweeps depend on
+it, bit for bit).
+
 Per pose the cost is about prod(sizes) link gaps for the grid, a few more per grid edge near the
 object, and O(S * n^2) pushes for the refinement of S set points; poses run in parallel (``prange``).
 """
@@ -81,7 +105,8 @@ def batch_arrays(poses, setpoints, pose_dim: int, n: int, sizes, default_sizes, 
     return poses, theta, sizes
 
 
-def solve_batch(model, scene, lo, hi, weights, poses, setpoints, sizes, levers, iters: int = 8):
+def solve_batch(model, scene, lo, hi, weights, poses, setpoints, sizes, levers, iters: int = 8, *,
+                independent: bool = False):
     """Run the engine for one finger model against one object over poses x set points.
 
     Parameters
@@ -103,6 +128,10 @@ def solve_batch(model, scene, lo, hi, weights, poses, setpoints, sizes, levers, 
     levers : (n,) float
         Per joint, the largest distance a link point moves per unit joint motion (>= 0): the
         bound with which the links' gaps certify moves collision-free (grid edges, pushes).
+    independent : bool
+        Make each set point's result a function of that set point and the pose only (module docstring,
+        "The batch and the answer"): no set point inserted into the joint axes, no refined result shared
+        between set points.  Default False: the batch-dependent mode, unchanged bit for bit.
 
     Returns
     -------
@@ -119,7 +148,7 @@ def solve_batch(model, scene, lo, hi, weights, poses, setpoints, sizes, levers, 
     G, sz = joint_grid(lo, hi, sizes)
     if np.any(sz < 2):
         raise ValueError(f"every joint grid needs at least 2 values, got {tuple(sz)}")
-    G, sz, steps, kidx = setpoint_axes(G, sz, theta)
+    G, sz, steps, kidx = setpoint_axes(G, sz, theta, insert=not independent)
     energy = np.empty((len(theta), len(poses)))
     displaced = np.empty((len(theta), len(poses), len(lo)))
     lever = np.ascontiguousarray(levers, dtype=float)
@@ -128,5 +157,6 @@ def solve_batch(model, scene, lo, hi, weights, poses, setpoints, sizes, levers, 
     move = steps * lever
     span = np.where(hi > lo, hi - lo, 1.0)
     order = np.argsort(-((theta - lo) / span).sum(axis=1), kind="stable").astype(np.int64)
-    field_kernel(G, sz, steps, move, lever, lo, w, model, scene, poses, theta, kidx, order, iters, energy, displaced)
+    field_kernel(G, sz, steps, move, lever, lo, w, model, scene, poses, theta, kidx, order, not independent, iters,
+                 energy, displaced)
     return energy, displaced

@@ -21,7 +21,7 @@ from cagekit.kinematics.model import Finger
 __all__ = ["finger_energy", "default_sizes", "PlanarChain"]
 
 
-def finger_energy(finger: Finger, shape, poses, setpoints, *, sizes=None, iters: int = 8):
+def finger_energy(finger: Finger, shape, poses, setpoints, *, sizes=None, iters: int = 8, independent: bool = False):
     """Energy and displaced configuration of one finger for every (set point, pose) pair.
 
     Parameters
@@ -36,6 +36,12 @@ def finger_energy(finger: Finger, shape, poses, setpoints, *, sizes=None, iters:
         Joint-grid resolution; default :func:`default_sizes`.
     iters : int
         Bisection steps of the contact refinement (each halves a sub-step of the grid).
+    independent : bool
+        U* of each set point a function of that set point and the pose only, not of the other set points
+        in ``setpoints`` (no set point inserted into the joint axes, no result shared between set points:
+        :mod:`cagekit.energy.engine`, "The batch and the answer").  For adaptive refinement of the inputs;
+        a set point between grid values may then miss a corridor narrower than a grid step just below
+        it.  Default False (the batch-dependent mode, unchanged).
 
     Returns
     -------
@@ -57,7 +63,7 @@ def finger_energy(finger: Finger, shape, poses, setpoints, *, sizes=None, iters:
     0.4588
     """
     if finger.coupling is not None:  # tendon-driven (under-actuated) finger: its own engine
-        return tendon_energy(finger, shape, poses, setpoints, sizes=sizes)
+        return tendon_energy(finger, shape, poses, setpoints, sizes=sizes, independent=independent)
     poses, theta, sizes = batch_arrays(poses, setpoints, 3, finger.n_joints, sizes, default_sizes, finger)
     return solve_batch(planar_chain(finger), shape.kernel_arrays, finger.lo, finger.hi, finger.weights, poses,
-                       theta, sizes, cspace.chain_levers(finger), iters)
+                       theta, sizes, cspace.chain_levers(finger), iters, independent=independent)

@@ -213,7 +213,7 @@ def check_setpoints(hand: Hand, setpoints, source: str = "--setpoint") -> np.nda
 
 def compute_field(hand: Hand | str, shape: Shape | str, grid: PoseGrid | None = None, *, inputs=None, finger_setpoints=None,
                   engine: str = "fast", displaced: bool = False, progress: bool = False,
-                  sizes=None, palm_poses: bool = True) -> EnergyField:
+                  sizes=None, palm_poses: bool = True, independent: bool = False) -> EnergyField:
     """Energy field of ``hand`` and ``shape`` over ``grid``.
 
     Parameters
@@ -236,6 +236,12 @@ def compute_field(hand: Hand | str, shape: Shape | str, grid: PoseGrid | None = 
     palm_poses : bool
         Also compute the poses where the object overlaps the palm (never :attr:`EnergyField.defined`,
         so no metric uses them); False leaves them NaN, which saves their cost in sweeps.
+    independent : bool
+        Fast engine: each finger set point's energies a function of that set point and the pose only, not of
+        the other set points of the field (:func:`cagekit.energy.fast.finger_energy`; the engine's docstring,
+        "The batch and the answer"), so that fields of different set-point lists agree where they share a
+        set point (adaptive refinement of the inputs, issue #17).  Recorded as ``meta["independent"]``
+        when set.  The reference engine solves every pair on its own anyway.  Default False (unchanged).
 
     Examples
     --------
@@ -275,7 +281,7 @@ def compute_field(hand: Hand | str, shape: Shape | str, grid: PoseGrid | None = 
             sz = None if sizes is None else sizes[k]
 
             def solve(P, f=f, sp=sp, sz=sz):
-                return finger_energy(f, shape, P, sp, sizes=sz)
+                return finger_energy(f, shape, P, sp, sizes=sz, independent=independent)
         elif engine == "reference":
             def solve(P, f=f, sp=sp, k=k):
                 return _reference_finger(f, shape, P, sp, progress=progress, label=f"finger {k + 1}")
@@ -289,8 +295,9 @@ def compute_field(hand: Hand | str, shape: Shape | str, grid: PoseGrid | None = 
             e[:, keep], d[:, keep] = solve(poses[keep])
         energies.append(e.reshape((len(sp),) + grid.shape))
         disps.append(d.reshape((len(sp),) + grid.shape + (f.n_joints,)) if displaced else None)
+    meta = {"independent": True} if independent and engine == "fast" else {}
     return EnergyField(hand, shape, grid, tuple(sps), tuple(energies), index,
-                       tuple(disps) if displaced else None, engine, __version__)
+                       tuple(disps) if displaced else None, engine, __version__, meta)
 
 
 def _mirror_map(grid: PoseGrid, shape: Shape):

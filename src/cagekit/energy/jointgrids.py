@@ -1,5 +1,6 @@
-"""Joint grids of the engines: uniform axes with both hard stops, the set points' own values inserted, and
-the index of each set point's cell (:mod:`cagekit.energy.engine`, :mod:`cagekit.energy.coupled`)."""
+"""Joint grids of the engines: uniform axes with both hard stops, the set points' own values inserted (or not:
+the engines' ``independent`` mode), and the index of each set point's cell (:mod:`cagekit.energy.engine`,
+:mod:`cagekit.energy.coupled`)."""
 
 from __future__ import annotations
 
@@ -27,6 +28,11 @@ def insert_setpoints(G: np.ndarray, sizes: np.ndarray, theta: np.ndarray) -> tup
     The box [lo, theta] is then a sub-grid: a corridor narrower than a grid step just below a set
     point (a link clearing the object by a hair at theta) is represented, as in the reference
     solver.  Fields use few distinct values per joint, single evaluations one.
+
+    The axes, and so every set point's energy, then depend on the *batch*: a set point's U* can change
+    (slightly, rarely) with the other set points evaluated beside it.  The engines' ``independent`` mode
+    (:func:`setpoint_axes` with ``insert=False``) skips this insertion, so that U* is a function of the set
+    point and the pose alone; it gives up the corridor above.
     """
     axes = []
     for j in range(len(sizes)):
@@ -54,13 +60,20 @@ def grid_index(theta: np.ndarray, lo: np.ndarray, steps: np.ndarray, sizes: np.n
     return np.clip(kidx, 0, sizes - 1)
 
 
-def setpoint_axes(G: np.ndarray, sizes: np.ndarray, theta: np.ndarray):
+def setpoint_axes(G: np.ndarray, sizes: np.ndarray, theta: np.ndarray, insert: bool = True):
     """The uniform grid ``G, sizes`` with the set points ``theta`` (S, n) inserted (:func:`insert_setpoints`).
 
     Returns ``(G, sizes, steps, kidx)``: the axes, their sizes, each axis's widest spacing (n,) (it bounds
     refinement moves and link motion) and each set point's cell, the last axis value <= theta (S, n) int64.
+
+    With ``insert=False`` the axes are ``G, sizes`` unchanged (no set point inserted): the grid and the steps
+    then do not depend on the set points, and each set point's cell depends on that set point alone, not on
+    the batch (the engines' ``independent`` mode).
     """
-    G, sz = insert_setpoints(G, sizes, theta)
+    if insert:
+        G, sz = insert_setpoints(G, sizes, theta)
+    else:
+        sz = np.asarray(sizes, dtype=np.int64)
     steps = np.array([np.max(np.diff(G[j, :sz[j]])) if sz[j] > 1 else 0.0 for j in range(len(sz))])
     kidx = np.stack([np.searchsorted(G[j, :sz[j]], theta[:, j] + 1e-12, side="right") - 1
                      for j in range(len(sz))], axis=1).astype(np.int64)

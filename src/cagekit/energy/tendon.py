@@ -194,7 +194,7 @@ def _coupling_array(finger: Finger) -> np.ndarray:
 
 
 def finger_energy(finger: Finger, shape, poses, setpoints, *, sizes=None, iters: int = 20, rounds: int = 3,
-                  seeds: int = 3):
+                  seeds: int = 3, independent: bool = False):
     """Energy and displaced configuration of a coupled finger for every (input, pose) pair.
 
     The fast engine of the module docstring; same contract as :func:`cagekit.energy.fast.finger_energy`.
@@ -215,6 +215,11 @@ def finger_energy(finger: Finger, shape, poses, setpoints, *, sizes=None, iters:
         Alternations of the two one-dimensional refinements.
     seeds : int
         Refinement starts: the best component cells at least 3 grid steps apart.
+    independent : bool
+        Accepted for the contract of :func:`cagekit.energy.fast.finger_energy`; this engine is always
+        independent of the batch: its joint grid is the uniform one of ``sizes`` (no input is inserted)
+        and every input is solved on its own from the same per-pose component, so U*(u, q) is a function
+        of u and q alone either way (tests/energy/test_setpoint_independence.py).
 
     Returns
     -------

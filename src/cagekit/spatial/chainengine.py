@@ -323,10 +323,12 @@ def default_sizes(finger, budget: int = 20000, minimum: int = 5) -> tuple[int, .
     return tuple(int(v) for v in N[:n])
 
 
-def finger_energy(finger: ChainFinger, solid, poses, setpoints, *, sizes=None, iters: int | None = None):
+def finger_energy(finger: ChainFinger, solid, poses, setpoints, *, sizes=None, iters: int | None = None,
+                  independent: bool = False):
     """Energy and displaced configuration of one general-chain finger for every (set point, pose) pair;
-    the contract of :func:`cagekit.spatial.engine.finger_energy`."""
+    the contract of :func:`cagekit.spatial.engine.finger_energy` (``independent``: each set point's U* a
+    function of that set point and the pose only, :func:`cagekit.energy.engine.solve_batch`)."""
     poses, theta, sizes = batch_arrays(poses, setpoints, 6, finger.n_joints, sizes, default_sizes, finger)
     extra = {} if iters is None else {"iters": int(iters)}
     return solve_batch(joint_chain(finger), solid.params, finger.lo, finger.hi, finger.weights, poses, theta, sizes,
-                       levers=chain_levers(finger), **extra)
+                       levers=chain_levers(finger), independent=independent, **extra)

@@ -260,7 +260,8 @@ def chain_levers(finger: SpatialFinger) -> np.ndarray:
 
 
 # --- Python fronts -----------------------------------------------------------------------------------------
-def finger_energy(finger: SpatialFinger, solid, poses, setpoints, *, sizes=None, iters: int | None = None):
+def finger_energy(finger: SpatialFinger, solid, poses, setpoints, *, sizes=None, iters: int | None = None,
+                  independent: bool = False):
     """Energy and displaced configuration of one spatial finger for every (set point, pose) pair.
 
     Parameters
@@ -275,6 +276,10 @@ def finger_energy(finger: SpatialFinger, solid, poses, setpoints, *, sizes=None,
         Joint-grid resolution (default :func:`default_sizes`).
     iters : int, optional
         Bisection steps of the contact refinement (default: the shared engine's).
+    independent : bool
+        U* of each set point a function of that set point and the pose only, not of the other set points
+        of the batch (:func:`cagekit.energy.engine.solve_batch`; coupled fingers:
+        :func:`cagekit.energy.coupled.solve_coupled_batch`).  Default False (unchanged).
 
     Returns
     -------
@@ -283,13 +288,13 @@ def finger_energy(finger: SpatialFinger, solid, poses, setpoints, *, sizes=None,
     displaced : (S, P, n_joints) float
     """
     if not isinstance(finger, SpatialFinger):  # a general chain (cagekit.spatial.chain)
-        return chain_energy(finger, solid, poses, setpoints, sizes=sizes, iters=iters)
+        return chain_energy(finger, solid, poses, setpoints, sizes=sizes, iters=iters, independent=independent)
     if finger.coupling is not None:
-        return tendon_energy(finger, solid, poses, setpoints, sizes=sizes)
+        return tendon_energy(finger, solid, poses, setpoints, sizes=sizes, independent=independent)
     poses, theta, sizes = batch_arrays(poses, setpoints, 6, finger.n_joints, sizes, default_sizes, finger)
     extra = {} if iters is None else {"iters": int(iters)}  # default: the shared engine's (as the planar front)
     return solve_batch(dh_chain(finger), solid.params, finger.lo, finger.hi, finger.weights, poses, theta, sizes,
-                       levers=chain_levers(finger), **extra)
+                       levers=chain_levers(finger), independent=independent, **extra)
 
 
 def tendon_rest(finger: SpatialFinger, u) -> np.ndarray:
@@ -298,12 +303,12 @@ def tendon_rest(finger: SpatialFinger, u) -> np.ndarray:
 
 
 def tendon_energy(finger: SpatialFinger, solid, poses, inputs, *, sizes=None, iters: int = 20, rounds: int = 3,
-                  seeds: int = 2):
+                  seeds: int = 2, independent: bool = False):
     """Energy and displaced configuration of a coupled spatial finger for every (input, pose) pair, through the
     shared coupled engine (:mod:`cagekit.energy.coupled`; accuracy: :mod:`cagekit.spatial.tendon`).
 
     ``inputs`` (S, n_lead + 1): lead set points then the tendon input u.  Same contract as
-    :func:`finger_energy`.
+    :func:`finger_energy` (``independent``: :func:`cagekit.energy.coupled.solve_coupled_batch`).
     """
     if finger.coupling is None:
         raise ValueError("this finger is not coupled")
@@ -313,4 +318,4 @@ def tendon_energy(finger: SpatialFinger, solid, poses, inputs, *, sizes=None, it
     rest = tendon_rest(finger, inputs[:, -1])
     return solve_coupled_batch(dh_chain(finger), solid.params, finger.lo, finger.hi,
                                finger.weights, finger.n_lead, finger.coupling, poses, inputs, rest, sizes,
-                               iters=iters, rounds=rounds, seeds=seeds)
+                               iters=iters, rounds=rounds, seeds=seeds, independent=independent)

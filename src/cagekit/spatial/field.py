@@ -186,7 +186,7 @@ class SpatialField(FingerEnergies):
 
 def compute_spatial_field(hand: SpatialHand, solid: Solid, workspace: Workspace | None = None, *,
                           per_joint: int = 4, tendon_inputs: int | None = None, h: float = 0.025, sizes=None,
-                          inputs=None, progress=None) -> SpatialField:
+                          inputs=None, progress=None, independent: bool = False) -> SpatialField:
     """Energies of every finger of ``hand`` over the workspace stencil (module docstring).
 
     Parameters
@@ -197,6 +197,11 @@ def compute_spatial_field(hand: SpatialHand, solid: Solid, workspace: Workspace 
         Translational stencil step (normalised length).
     sizes : list of per-finger joint-grid sizes, optional (default :func:`cagekit.spatial.engine.default_sizes`).
     progress : callable(k, n_fingers), optional
+    independent : bool
+        Each finger input's energies a function of that input and the pose only, not of the other inputs
+        (:func:`cagekit.spatial.engine.finger_energy`), so that fields of different input lists agree where
+        they share an input (adaptive refinement, issue #17).  Recorded as ``meta["independent"]`` when set.
+        Default False (unchanged).
     """
     from cagekit.spatial.engine import finger_energy
 
@@ -205,9 +210,10 @@ def compute_spatial_field(hand: SpatialHand, solid: Solid, workspace: Workspace 
     ins, energies = [], []
     for k, f in enumerate(hand.fingers):
         sp = finger_inputs(f, per_joint, tendon_inputs) if inputs is None else np.asarray(inputs[k], dtype=float)
-        e, _ = finger_energy(f, solid, st, sp, sizes=None if sizes is None else sizes[k])
+        e, _ = finger_energy(f, solid, st, sp, sizes=None if sizes is None else sizes[k], independent=independent)
         ins.append(sp)
         energies.append(e.reshape(len(sp), ws.size, 13))
         if progress is not None:
             progress(k + 1, len(hand.fingers))
-    return SpatialField(hand, solid, ws, tuple(ins), tuple(energies), float(h))
+    return SpatialField(hand, solid, ws, tuple(ins), tuple(energies), float(h),
+                        {"independent": True} if independent else {})
