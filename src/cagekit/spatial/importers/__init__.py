@@ -3,7 +3,9 @@
 * :mod:`.mjcf` -- MuJoCo's own parser (``mujoco.MjSpec``, mesh geoms removed);
 * :mod:`.urdf` -- ``yourdfpy``;
 * :mod:`.tree` -- the kinematic tree both produce and the import rules (palm, fingers, joints, couplings,
-  loops, torques, capsules, fingertips, hand frame, units).
+  loops, torques, capsules, fingertips, hand frame, units).  The rules' parts: :mod:`.couplings` (couplings, loops),
+  :mod:`.tendons` (fixed tendons, DH form of tendon fingers), :mod:`.geometry` (capsules, fingertips, hand
+  frame), :mod:`.warning` (:class:`~.tree.ModelImportWarning`).
 
 ``import_model(path, fmt)`` returns the hand-file dict (:mod:`cagekit.spatial.handschema`), so an import
 written to YAML and read back is the same hand; hand references ``mjcf:FILE.xml`` and ``urdf:FILE.urdf``
