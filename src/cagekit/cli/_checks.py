@@ -6,7 +6,6 @@ once (exit 2) instead of after a long computation or with a library's traceback.
 
 from __future__ import annotations
 
-import os
 import zipfile
 from pathlib import Path
 
@@ -18,22 +17,11 @@ __all__ = ["available_memory_bytes", "estimate_field_bytes", "check_field_memory
 
 
 def available_memory_bytes() -> int | None:
-    """Memory the machine can give this process now (bytes), or None when unknown.
+    """Memory the machine can give this process now (bytes), or None when unknown
+    (:func:`cagekit.metrics.memory.available_bytes`: ``MemAvailable``, the cgroup limit when there is one)."""
+    from cagekit.metrics.memory import available_bytes
 
-    ``MemAvailable`` of ``/proc/meminfo`` (free memory plus reclaimable caches) where it exists, else
-    ``os.sysconf('SC_PAGE_SIZE') * os.sysconf('SC_AVPHYS_PAGES')`` (free pages only).
-    """
-    try:
-        with open("/proc/meminfo") as fh:
-            for line in fh:
-                if line.startswith("MemAvailable:"):
-                    return int(line.split()[1]) * 1024
-    except (OSError, ValueError, IndexError):
-        pass
-    try:
-        return int(os.sysconf("SC_PAGE_SIZE")) * int(os.sysconf("SC_AVPHYS_PAGES"))
-    except (ValueError, OSError, AttributeError):
-        return None
+    return available_bytes()
 
 
 def _gib(n: float) -> str:

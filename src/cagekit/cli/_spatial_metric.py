@@ -28,6 +28,9 @@ def run_spatial_metric(args) -> int:
                                  ("--per-joint", args.per_joint, 10), ("--containment", args.containment,
                                                                       False)) if v != d]
     preset = args.preset or "standard"
+    from cagekit.spatial.metric import PRESETS, check_spatial_memory
+
+    check_spatial_memory(hand, PRESETS[preset], preset=preset, source="--preset")
     if changed:
         print(f"cagekit: note: {', '.join(changed)} apply to planar hands; a spatial hand uses the '{preset}' preset "
               "of 'cagekit rank spatial' (--preset)", file=sys.stderr)

@@ -11,7 +11,8 @@ def add_run_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--out", required=True, help="SQLite results file (written as designs complete)")
     p.add_argument("--workers", type=int, default=None, help="local worker processes (default: CPU count)")
     p.add_argument("--scheduler", default=None, metavar="ADDRESS",
-                   help="run on the Dask distributed cluster at ADDRESS (e.g. tcp://10.0.0.5:8786)")
+                   help="run on the Dask distributed cluster at ADDRESS (e.g. tcp://10.0.0.5:8786); a worker lost "
+                        "mid-sweep only costs time (Dask runs its tasks again, the results are the same)")
     p.add_argument("--resume", action="store_true", help="continue the sweep stored in --out, skipping done designs")
     p.add_argument("--limit", type=int, default=None, help="stop after this many new designs")
     p.add_argument("--batch-size", type=int, help="designs per task")

@@ -111,9 +111,9 @@ def run(args) -> int:
 
         return run_spatial_metric(args)
     from cagekit.cli._args import check_nbeta, load_hand_arg, load_object_arg, positive_int
-    from cagekit.cli._checks import check_field_memory, memory_error
+    from cagekit.cli._checks import memory_error
     from cagekit.errors import UserError
-    from cagekit.metrics.scores import hand_scores
+    from cagekit.metrics.scores import check_hand_memory, hand_scores
 
     if args.preset is not None:
         raise UserError("applies to spatial hands (spatial:NAME) only; planar hands use --nx, --ny, --nbeta and "
@@ -125,8 +125,10 @@ def run(args) -> int:
     per = positive_int("--per-joint", args.per_joint, 2)
     hand = load_hand_arg(args.hand)
     shapes = [load_object_arg(s) for s in args.object]
-    for s in shapes:  # one object's field at a time
-        check_field_memory(hand, s, nx, ny, nb, per, metric=True)
+    # The whole run's peak memory (fields, gradients, the caging radius's pair sets), before anything is computed.
+    check_hand_memory(hand, shapes, [(nx, ny, nb if (s.rotational and nb > 1) else 1) for s in shapes], per,
+                      source="--per-joint", lower="--per-joint (the set points per joint) or the pose grid (--nx, "
+                      "--ny, --nbeta)")
     t0 = time.perf_counter()
     try:
         if args.containment and args.no_containment:

@@ -88,7 +88,7 @@ def run_spatial(args) -> int:
 
     from cagekit.errors import UserError
     from cagekit.spatial.handfile import load_spatial_hand
-    from cagekit.spatial.metric import DEFAULT_OBJECTS, hand_m_avg
+    from cagekit.spatial.metric import DEFAULT_OBJECTS, PRESETS, check_spatial_memory, hand_m_avg
     from cagekit.spatial.objects import parse_solid
 
     if args.figure:
@@ -97,6 +97,8 @@ def run_spatial(args) -> int:
         check_figure_path(args.figure, "--figure")
     hands = [load_spatial_hand(r) for r in _hand_refs(args.hands)]
     objects = [parse_solid(o).spec for o in (args.object or DEFAULT_OBJECTS)]
+    for h in hands:  # every hand's peak memory, before the first is computed
+        check_spatial_memory(h, PRESETS[args.preset], preset=args.preset, source="--preset")
     t0 = time.perf_counter()
     results = []
     for h in hands:

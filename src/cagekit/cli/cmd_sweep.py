@@ -3,6 +3,7 @@ and their stores as CSV."""
 
 from __future__ import annotations
 
+import functools
 import json
 
 from cagekit.cli._args import add_command, add_kinds
@@ -100,6 +101,46 @@ def planar_summary(rows: list[dict], elapsed: float, refined: list[dict] | None 
     return out
 
 
+def planar_design_memory(params: dict, config: dict, threads: int) -> int:
+    """Peak bytes of scoring one planar design (symmetric, or an asymmetric pair) of a sweep's ``config``
+    with ``threads`` compiled-kernel threads (:func:`cagekit.metrics.memory.planar_run_bytes`, the
+    sweep's scorer: palm-free poses only, one object's field held while the next is computed)."""
+    if "pair" in params:
+        joints = tuple(len(t) for t in params["pair"].split("|"))
+        mirrored = False
+    else:
+        joints = (len(params["topology"]),) * 2
+        mirrored = True
+    key = json.dumps({k: config.get(k) for k in ("objects", "nx", "ny", "nbeta", "per_joint", "engine_sizes")},
+                     sort_keys=True)
+    return _planar_memory(joints, mirrored, key, int(threads))
+
+
+@functools.lru_cache(maxsize=256)
+def _planar_memory(joints: tuple, mirrored: bool, key: str, threads: int) -> int:
+    import math
+
+    from cagekit.design.planar import study_grid
+    from cagekit.geometry.shapes import parse_object
+    from cagekit.metrics.memory import FingerSize, planar_run_bytes
+    from cagekit.metrics.scores import gradient_dims
+
+    cfg = json.loads(key)
+    per = cfg["per_joint"]
+    fingers = []
+    for n in joints:
+        pj = int(per[str(n)]) if isinstance(per, dict) else int(per)
+        sizes = cfg["engine_sizes"][str(n)]
+        fingers.append(FingerSize(pj ** n, n, math.prod(int(s) + min(pj, 16) for s in sizes), n))
+    objects = []
+    for spec in cfg["objects"]:
+        shape = parse_object(spec)
+        g = study_grid(shape, cfg["nx"], cfg["ny"], cfg["nbeta"])
+        objects.append((g.size, gradient_dims(shape, g)))
+    return planar_run_bytes(fingers, objects, threads=threads, mirrored=mirrored, palm_poses=False,
+                            hold_previous=True)
+
+
 def run_planar(args) -> int:
     import time
 
@@ -125,9 +166,19 @@ def run_planar(args) -> int:
     else:
         designs = [(d.id, d.params()) for d in cfg.designs()]
         scorer = score_planar_batch
+    if not cfg.asymmetric and cfg.refine_top > 0 and not args.scheduler:
+        # The refinement stage's finer inputs, checked before the screening starts (its designs are each
+        # topology's best, so the largest estimate over the topologies bounds it).
+        from cagekit.design.sweep import check_local_memory, design_memory, local_threads
+
+        need = design_memory(designs, cfg.refine_dict(), planar_design_memory, local_threads(args.workers))
+        check_local_memory(need, cfg.refine_top * len(cfg.topologies), args.workers, source="--config",
+                           lower="refine_levels in --config (the refinement stage's set points per joint), or skip "
+                                 "the stage with --refine-top 0")
     t0 = time.perf_counter()
     run = dict(workers=args.workers, scheduler=args.scheduler, resume=args.resume, batch_size=args.batch_size,
-               progress=not args.no_progress)
+               progress=not args.no_progress, memory=planar_design_memory,
+               memory_option="--per-joint (the set points per joint; refine_levels for the refinement stage)")
     first = run_sweep("planar-asymmetric" if cfg.asymmetric else "planar", designs, scorer, args.out, cfg.to_dict(),
                       limit=args.limit, **run)
     rows = read_store(args.out)[1]

@@ -15,9 +15,8 @@ import numpy as np
 from cagekit.constants import TOL_CONTACT
 from cagekit.errors import UserError
 from cagekit.metrics.ball import MAXIT, TOL_BALL, inscribed_ball_radius, minkowski_ball_radius_batch
-
-#: Bound on the working buffer of the caging radius (a chunk of poses x (n_inputs + 1) x d floats).
-CHUNK_BYTES = 32 * 2**20
+# CHUNK_BYTES: the bound on the working buffer of the caging radius (a chunk of poses x (n_inputs + 1) x d floats).
+from cagekit.metrics.memory import CHUNK_BYTES
 
 __all__ = ["CHUNK_BYTES", "gradient_dims", "valid_pose_indices", "pose_vector_sets"]
 
@@ -73,12 +72,13 @@ def _is_product(field) -> bool:
     return bool(np.all(np.bincount(code, minlength=n) == 1))
 
 
-def _plain_radius(field, vecs: list[np.ndarray]) -> np.ndarray:
-    """r(q) at the selected poses, from the per-finger vectors (S_k, Q, d)."""
+def _plain_radius(field, vecs: list[np.ndarray], product: bool | None = None) -> np.ndarray:
+    """r(q) at the selected poses, from the per-finger vectors (S_k, Q, d); ``product``: whether the hand's
+    inputs are every combination of the fingers' set points (default: :func:`_is_product`)."""
     Q = vecs[0].shape[1]
     if Q == 0:
         return np.zeros(0)
-    if _is_product(field):
+    if _is_product(field) if product is None else product:
         return minkowski_ball_radius_batch([np.swapaxes(v, 0, 1) for v in vecs])
     from cagekit.metrics.ball import inscribed_ball_radius_batch
 

@@ -12,10 +12,14 @@ w_q,theta = -grad_q U*(theta, q) (:attr:`EnergyField.finger_gradients`, summed o
   are every pair of finger set points, the set points that give a finger the same state at q (equal force
   and displaced configuration) are merged, and of a zero-force set point's pairs only the strongest is
   kept (exact: the same hull; 1.15x / 1.6x / 1.9x faster at 4 / 7 / 13 set points per joint,
-  ``benchmarks/bench_cage_merge.py``, ``docs/bench_cage_merge.json``).  The compiled kernel computes the scaled sets for a chunk of
-  poses at a time (poses in parallel; at most ``CHUNK_BYTES`` = 32 MiB,
-  (n_inputs + 1) * d * 8 bytes per pose: 0.24 MB for 10^4 inputs in 3-D), never an n_inputs x n_poses
-  array.  Its cost is one cage-strength evaluation per evaluated pair and pose (tens of ns each: per-finger
+  ``benchmarks/bench_cage_merge.py``, ``docs/bench_cage_merge.json``).  The poses are scored a chunk at a
+  time (:func:`cagekit.metrics.memory.pose_chunk`: the per-finger vectors and joint points of at most
+  ``CHUNK_BYTES`` = 32 MiB of poses), and the compiled kernel computes the scaled sets for a sub-chunk of
+  those (poses in parallel; at most ``CHUNK_BYTES``, (n_inputs + 1) * d * 8 bytes per pose: 0.24 MB for
+  10^4 inputs in 3-D), never an n_inputs x n_poses array; each pose's radii depend on that pose alone, so
+  the chunking changes no value.  :func:`hand_scores` refuses up front a run whose estimated peak memory
+  (:mod:`cagekit.metrics.memory`) exceeds what the machine has available.  Its cost is one cage-strength
+  evaluation per evaluated pair and pose (tens of ns each: per-finger
   tables, bounding-box rejections); the origin stands for all inputs of zero strength, so the
   radius step sees only the points of non-zero strength.
 * H_O = sum_q r_cage(q) / (U_max * Q) with Q the **workspace size** of object O: the number of grid
@@ -52,17 +56,20 @@ Conventions (where the dissertation is silent):
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from cagekit.errors import UserError
+from cagekit.metrics.memory import FingerSize, pose_chunk
 from cagekit.metrics.radii import (CHUNK_BYTES, _cage_radius, _check_two_fingers, _finger_points,  # noqa: F401
                                    _finger_vectors, _is_product, _plain_radius, gradient_dims, pose_vector_sets,
                                    valid_pose_indices)
 from cagekit.metrics.results import (NORMALISATIONS, MetricResult, ObjectScore, check_normalisation,  # noqa: F401
                                      normalised_sum)
 
-__all__ = ["ObjectScore", "MetricResult", "hand_scores", "field_scores", "gradient_dims", "pose_vector_sets",
-           "valid_pose_indices", "mirror_partner", "workspace_size", "NORMALISATIONS"]
+__all__ = ["ObjectScore", "MetricResult", "hand_scores", "check_hand_memory", "field_scores", "gradient_dims",
+           "pose_vector_sets", "valid_pose_indices", "mirror_partner", "workspace_size", "NORMALISATIONS"]
 
 
 def workspace_size(shape, grid) -> int:
@@ -141,18 +148,27 @@ def field_scores(field, *, containment: bool = False, u_max: float | None = None
     Q = len(idx)
     partner = mirror_partner(field) if symmetry else None
     todo = idx if partner is None else idx[idx <= partner[idx]]
-    vecs = _finger_vectors(field, todo, d, rotation)
-    pts = _finger_points(field, todo)
-    poses = grid.flat[todo]
     U = float(field.hand.u_max if u_max is None else u_max)
     radius = np.full(grid.size, np.nan)
     cage = np.full(grid.size, np.nan)
-    radius[todo] = _plain_radius(field, vecs)
-    # s <= 1 puts the scaled set inside conv({0} and the unscaled set), so r_cage <= r: r = 0 gives 0.
-    cage[todo] = 0.0
-    live = np.flatnonzero(radius[todo] > 0.0)
-    cage[todo[live]] = _cage_radius(field, [v[:, live] for v in vecs], [p[:, live] for p in pts], poses[live],
-                                    containment)
+    product = _is_product(field)
+    flat = grid.flat
+    # A chunk of poses at a time (each pose's radii depend on that pose alone: the same values as all at once),
+    # so the per-finger vectors and joint points never exist for every pose together (cagekit.metrics.memory).
+    sizes = [FingerSize(len(sp), f.n_joints) for sp, f in zip(field.finger_setpoints, field.hand.fingers)]
+    step = pose_chunk(sizes, d, len(todo))
+    for c0 in range(0, len(todo), step):
+        sub = todo[c0:c0 + step]
+        vecs = _finger_vectors(field, sub, d, rotation)
+        r = _plain_radius(field, vecs, product)
+        radius[sub] = r
+        # s <= 1 puts the scaled set inside conv({0} and the unscaled set), so r_cage <= r: r = 0 gives 0.
+        cage[sub] = 0.0
+        live = np.flatnonzero(r > 0.0)
+        if len(live):
+            cage[sub[live]] = _cage_radius(field, [v[:, live] for v in vecs], _finger_points(field, sub[live]),
+                                           flat[sub[live]], containment, merge=product)
+        del vecs
     if partner is not None:
         radius[partner[todo]] = radius[todo]
         cage[partner[todo]] = cage[todo]
@@ -167,6 +183,22 @@ def field_scores(field, *, containment: bool = False, u_max: float | None = None
                        normalised_sum(src, n), radius.reshape(grid.shape), cage.reshape(grid.shape), d, grid,
                        Q_valid=Q, Q_workspace=Q_ws, H_O_per_valid=h_valid, H_O_workspace=h_ws,
                        normalisation=normalisation)
+
+
+def check_hand_memory(hand, shapes, grids, per_joint: int, *, source: str | None = None,
+                      lower: str = "per_joint (the set points per joint) or the pose grid (nx, ny, nbeta)") -> int:
+    """UserError, before anything is computed, when :func:`hand_scores` of ``hand`` over ``shapes`` on
+    ``grids`` (PoseGrids or their (nx, ny, nb) shapes) at ``per_joint`` set points per joint would need more
+    memory than is available (:mod:`cagekit.metrics.memory`); returns the estimate in bytes."""
+    from cagekit.metrics.memory import check_memory, planar_hand_bytes
+
+    need = planar_hand_bytes(hand, shapes, grids, per_joint)
+    shapes_ = [g.shape if hasattr(g, "shape") else tuple(g) for g in grids]
+    big = max(shapes_, key=lambda t: int(t[0]) * int(t[1]) * int(t[2]))
+    S = " x ".join(str(int(per_joint) ** f.n_actuators) for f in hand.fingers)
+    what = (f"scoring {hand.name} ({big[0]} x {big[1]} x {big[2]} poses, {S} set points per finger, "
+            f"{math.prod(int(per_joint) ** f.n_actuators for f in hand.fingers):.3g} input pairs)")
+    return check_memory(need, what=what, lower=lower, source=source)
 
 
 def hand_scores(hand, objects, *, grids=None, nx: int = 24, ny: int = 12, nbeta: int = 6, per_joint: int = 10,
@@ -214,6 +246,7 @@ def hand_scores(hand, objects, *, grids=None, nx: int = 24, ny: int = 12, nbeta:
         raise UserError("give at least one object", source="--object")
     if grids is None:
         grids = [PoseGrid.default(hand, s, nx, ny, nbeta) for s in shapes]
+    check_hand_memory(hand, shapes, grids, per_joint)
     sps = setpoint_grid(hand, per_joint)
     items = []
     for s, g in zip(shapes, grids):
@@ -221,6 +254,7 @@ def hand_scores(hand, objects, *, grids=None, nx: int = 24, ny: int = 12, nbeta:
         if keep_fields is not None:
             keep_fields.append(f)
         items.append(field_scores(f, containment=containment, normalisation=normalisation))
+        del f  # one object's field at a time (the next is computed without this one held)
     H = float(np.mean([o.H_O for o in items]))
     M = float(np.mean([o.mean_radius for o in items]))
     return MetricResult(hand.name, float(hand.u_max), H, M, tuple(items), per_joint, containment, normalisation)

@@ -33,7 +33,7 @@ import numpy as np
 from cagekit.spatial.minkowski import clean_set, coupled_sets, minkowski_radius, pose_sets
 
 __all__ = ["minkowski_radius", "pose_sets", "coupled_sets", "field_radii", "ObjectResult", "HandResult",
-           "rank_hands", "hand_m_avg", "DEFAULT_OBJECTS", "WORKSPACES"]
+           "rank_hands", "hand_m_avg", "check_spatial_memory", "DEFAULT_OBJECTS", "WORKSPACES"]
 
 #: The objects of the ranking: three cubes (docs: The model, Spatial hands) of half-side 0.15, 0.275, 0.40 (the planar
 #: study's radii) of the normalised finger length.
@@ -159,6 +159,42 @@ PRESETS = {
 }
 
 
+def spatial_inputs(finger, per_joint: int, tendon_inputs: int | None) -> int:
+    """Inputs of one finger at ``per_joint`` set points per lead joint (:func:`cagekit.spatial.field.finger_inputs`),
+    counted without building them."""
+    n = int(per_joint) ** int(finger.n_lead)
+    return n * int(tendon_inputs or 2 * per_joint) if finger.coupling is not None else n
+
+
+def check_spatial_memory(hand, cfg: dict, sizes=None, *, preset: str = "standard", source: str = "preset") -> int:
+    """UserError, before anything is computed, when :func:`hand_m_avg` of ``hand`` at the resolution ``cfg``
+    (a :data:`PRESETS` entry with its overrides) and joint grids ``sizes`` would need more memory than is
+    available (:func:`cagekit.metrics.memory.spatial_run_bytes`; ``sizes`` default: the engine's for the
+    preset's budget); returns the estimate in bytes."""
+    import math
+
+    from cagekit.metrics.memory import FingerSize, check_memory, kernel_threads, spatial_run_bytes
+
+    if sizes is None:
+        from cagekit.spatial.engine import default_sizes
+
+        sizes = [default_sizes(f, cfg["budget"]) for f in hand.fingers]
+    per, tin = int(cfg["per_joint"]), cfg.get("tendon_inputs")
+    ins = min(per, 16)
+    fingers = [FingerSize(spatial_inputs(f, per, tin), int(f.n_joints), math.prod(int(s) + ins for s in sz))
+               for f, sz in zip(hand.fingers, sizes)]
+    coupled = 0
+    for group in getattr(hand, "shared_inputs", ()):
+        coupled += per * math.prod(max(1, fingers[k].S // per) for k, _ in group)
+    nx, ny, nz = cfg["n"]
+    poses = int(nx) * int(ny) * int(nz) * int(cfg["n_orient"])
+    need = spatial_run_bytes(fingers, poses, threads=kernel_threads(), coupled=coupled)
+    what = (f"the M_avg of {hand.name} ({poses} workspace poses, {' x '.join(str(f.S) for f in fingers)} inputs "
+            "per finger)")
+    return check_memory(need, what=what, lower=f"the preset (now {preset!r}: its inputs per joint and workspace)",
+                        source=source)
+
+
 def hand_m_avg(hand, objects=DEFAULT_OBJECTS, *, preset: str = "standard", h: float = 0.025, progress=None,
                workspace: str = "fixed", **overrides) -> HandResult:
     """M_avg of one spatial hand over the workspace and the objects (module docstring).
@@ -203,6 +239,7 @@ def hand_m_avg(hand, objects=DEFAULT_OBJECTS, *, preset: str = "standard", h: fl
     t0 = time.perf_counter()
     res = []
     sizes = [default_sizes(f, cfg["budget"]) for f in hand.fingers]
+    check_spatial_memory(hand, cfg, sizes, preset=preset)
     for spec in objects:
         solid = parse_solid(spec)
         ws = (Workspace.study(solid, n=cfg["n"], n_orient=cfg["n_orient"]) if workspace == "fixed"
@@ -219,6 +256,7 @@ def hand_m_avg(hand, objects=DEFAULT_OBJECTS, *, preset: str = "standard", h: fl
         m_def = float(np.nanmean(r)) if q_def else 0.0
         res.append(ObjectResult(solid.spec, q, m, r, t2 - t1, t3 - t2, int(np.sum(fld.valid)),
                                 int(np.sum(fld.all_reach)), int(np.sum(r > 0)), q_def, m_def))
+        del fld  # one object's field at a time
         if progress is not None:
             progress(hand.name, solid.spec)
     m_avg = float(np.mean([o.m_avg for o in res]))
