@@ -11,7 +11,6 @@ component is ``-(1 / rho) dU/dbeta``, a force at the object's rim.
 
 from __future__ import annotations
 
-import itertools
 import json
 import math
 from dataclasses import dataclass, field
@@ -183,8 +182,10 @@ def _finger_inputs(hand: Hand, inputs, finger_setpoints):
         raise ValueError("give exactly one of inputs (n, n_actuators) or finger_setpoints (one array per finger)")
     if finger_setpoints is not None:
         sps = [np.atleast_2d(np.asarray(s, dtype=float)) for s in finger_setpoints]
-        index = np.array(list(itertools.product(*[range(len(s)) for s in sps])), dtype=np.int64)
-        return sps, index.reshape(-1, len(sps))
+        # The product index in itertools.product's order (last finger fastest), built as an array: a list of
+        # tuples costs ~113 bytes per pair where this costs 8 per finger and pair (#17: 15,625^2 pairs).
+        axes = np.meshgrid(*[np.arange(len(s), dtype=np.int64) for s in sps], indexing="ij")
+        return sps, np.stack([a.ravel() for a in axes], axis=1).reshape(-1, len(sps))
     parts = hand.split(np.atleast_2d(np.asarray(inputs, dtype=float)))
     sps, cols = [], []
     for p in parts:
