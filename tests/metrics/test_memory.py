@@ -63,9 +63,11 @@ def test_estimate_grows_with_the_sizes():
     assert memory.planar_run_bytes([memory.FingerSize(2197, 3, 5000, 3)] * 2, [(1728, 3)]) > 4 * base
     assert memory.planar_run_bytes(f, [(1728, 3)], hold_previous=True) == base  # one object: nothing held
     assert memory.planar_run_bytes(f, [(1728, 3)] * 2, hold_previous=True) >= base
-    # The run of docs/design.md killed at 22 GB: three-joint fingers at 25 set points per joint.
+    # The run of docs/design.md killed at 22 GB: three-joint fingers at 25 set points per joint.  Its input
+    # index is an array now (32 bytes per pair at its peak, 113 as the list of tuples it was then); the
+    # caging radius's per-pose pair points still make it about 21 GB.
     big = [memory.FingerSize(25 ** 3, 3, 5000, 3)] * 2
-    assert memory.planar_run_bytes(big, [(1728, 3)]) > 25e9
+    assert 15e9 < memory.planar_run_bytes(big, [(1728, 3)]) < 25e9
 
 
 def test_available_bytes():

@@ -5,8 +5,8 @@ machine can give it: a run that would not fit refuses up front instead of being 
 S_k the set points of finger k (n_k joints), N = S_1 S_2 the hand inputs (every pair), P the grid poses of
 one object, d = 2 or 3 the gradient dimension and T the compiled kernels' threads, all float64 (8 bytes):
 
-* while the field is computed (:func:`cagekit.energy.field.compute_field`): the input index built as a
-  list of N pairs then an (N, 2) array, 113 N bytes at its peak (16 N kept); per finger the energies and
+* while the field is computed (:func:`cagekit.energy.field.compute_field`): the input index built as one
+  (N,) array per finger then an (N, 2) array, 32 N bytes at its peak (16 N kept); per finger the energies and
   displaced configurations, S_k P (1 + n_k), twice while the engine's result is copied into the full grid
   (``palm_poses=False``) or while a mirror finger's arrays are re-indexed; the engine's per-pose work
   arrays, 25 bytes per joint-grid cell per thread;
@@ -22,10 +22,10 @@ tens of percent and above it (``tests/metrics/test_memory.py``, the numbers in i
 Before 2026-12 the caging radius copied the per-finger vectors and points of every valid pose at once;
 they are now formed a chunk of poses at a time (:func:`pose_chunk`, bit-identical radii).
 
-What still grows with the full product of inputs: the field's input index (113 N bytes while it is built,
-16 N kept) and, per pose, the caging radius's pair points ((N + 1) d floats) and per-thread pair
-strengths: a three-joint finger at 25 set points per joint (N = 2.4e8) needs over 20 GB for the index
-alone.  :func:`check_memory` refuses such a run with one line saying what it needs, what is available
+What still grows with the full product of inputs: the field's input index (32 N bytes while it is built,
+16 N kept; 113 N before 2026-12-20, when it was built as a list of tuples) and, per pose, the caging radius's pair points ((N + 1) d floats) and per-thread pair
+strengths: a three-joint finger at 25 set points per joint (N = 2.4e8) needs 7.8 GB for the index
+alone, and more for the caging radius's pair points.  :func:`check_memory` refuses such a run with one line saying what it needs, what is available
 and which option to lower.
 """
 
@@ -51,9 +51,9 @@ WORKER_BASELINE_BYTES = 256 * 2**20
 _ENGINE_CELL_BYTES = 25
 #: Bytes per evaluated pair of the caging kernel's per-pose work (pair index 16, strength 8, flag 1).
 _PAIR_BYTES = 25
-#: Bytes per hand input while the field's index is built (a list of 2-tuples with their object and
-#: garbage-collector headers, then the (N, 2) array): 112-113 measured with tracemalloc for S = 49 .. 2197.
-_INDEX_BUILD_BYTES = 113
+#: Bytes per hand input while the field's index is built (one int64 array per finger, then the (N, 2) array):
+#: 32.0 measured with tracemalloc for S = 343 and 2197.
+_INDEX_BUILD_BYTES = 32
 #: Bytes per hand input of the product check (mixed-radix code, counts, flags).
 _PRODUCT_CHECK_BYTES = 17
 #: (S, P) float temporaries of one gradient component (neighbours, three differences, selections).
