@@ -1,4 +1,4 @@
-"""Planar scores of the continuous actuation space by per-pose refinement of the inputs, with error estimates (issue 17).
+"""Planar scores of the continuous actuation space by per-pose refinement of the inputs, with error estimates (#17).
 
 :func:`field_scores` samples every finger's inputs on one uniform grid shared by all poses, and its radii
 rise with the grid (docs/design.md: H still rises 10-25% from 7 to 13 set points per joint).  The radius
@@ -47,129 +47,60 @@ whole grid, is ever held.
 from __future__ import annotations
 
 import time
-from collections.abc import Callable
-from dataclasses import dataclass, field as dfield
+from collections.abc import Callable, Mapping
 
 import numpy as np
 
 from cagekit.metrics.adaptive_pose import PoseRefiner
+from cagekit.metrics.adaptive_result import AdaptiveScores
 from cagekit.metrics.results import check_normalisation, normalised_sum
 
-__all__ = ["AdaptiveScores", "refined_scores", "FACETS", "GROWTH", "pose_error"]
+__all__ = ["AdaptiveScores", "refined_scores", "refine_pose", "start_per_joint", "FACETS", "GROWTH", "WINDOW",
+           "START_PER_JOINT"]
 
 #: Nearest facets refined per round, by force dimension (2: circles; 3: with the rotation).
 FACETS = {2: 8, 3: 16}
 
-#: The estimated remaining error per unit of the last change: 1 + 1/2 + 1/4 + ... = 2 would count the
-#: change itself; the remaining part of a series of rate 1/2 is 1 times the last change.
-GROWTH = 1.0
+#: Round 0's uniform set points per actuator by actuators per finger (65, 169 and 125 set points per finger).
+START_PER_JOINT = {1: 65, 2: 13, 3: 5}
+
+#: The estimate: ``GROWTH`` times the largest change of the last ``WINDOW`` rounds (module docstring).
+GROWTH = 2.0
+WINDOW = 3
 
 
-def pose_error(history, growth: float = GROWTH, min_rounds: int = 2) -> float:
-    """Estimated remaining error of a radius after its refinement rounds ``history`` (r_0, r_1, ..., r_k).
+def start_per_joint(per_joint, hand) -> list[int]:
+    """Round 0's set points per actuator of each finger: ``per_joint`` itself (an int), its entry for the finger's
+    actuator count (a mapping), or :data:`START_PER_JOINT` (None; 4 beyond 3 actuators)."""
+    from cagekit.errors import UserError
 
-    ``growth * max(r_k - r_(k-1), r_(k-1) - r_(k-2))``; ``inf`` with fewer than ``min_rounds`` rounds.
-    """
-    h = np.asarray(history, dtype=float)
-    if len(h) - 1 < min_rounds:
-        return float("inf")
-    d = np.diff(h[-3:])
-    return float(growth * max(0.0, float(d.max())))
-
-
-@dataclass(frozen=True, eq=False)
-class AdaptiveScores:
-    """Refined scores of one hand and one object (:func:`refined_scores`).
-
-    Attributes
-    ----------
-    object : str
-        The object's spec string.
-    Q : int
-        The count of ``normalisation`` (workspace size, or the valid poses of round 0).
-    H_O, H_O_err : float
-        sum_q r_cage(q) / (U_max Q) and its error estimate (1 / length).
-    mean_radius, mean_radius_err : float
-        sum_q r(q) / Q (the no-caging score of the object, in the field's force units) and its estimate.
-    mean_cage_radius, mean_cage_radius_err : float
-        sum_q r_cage(q) / Q and its estimate.
-    radius, radius_err, cage_radius, cage_radius_err : (nx, ny, nb) float
-        The refined radii and their estimates; NaN at poses not valid at round 0.
-    uniform : ObjectScore
-        :func:`field_scores` of the round-0 field (the uniform ``per_joint`` inputs).
-    rounds : (nx, ny, nb) int
-        Refinement rounds of each pose (0 where none was run).
-    setpoint_counts : (nx, ny, nb, 2) int
-        Set points per finger each pose ended with (the round-0 count where not refined).
-    setpoints : dict
-        (ix, iy, ib) -> (theta_A (S_A, n_A), theta_B (S_B, n_B)), the set points each refined pose used
-        (``keep_setpoints=True``; else empty).
-    converged : bool
-        Every pose met its stopping rule (else some stopped at ``max_rounds``).
-    n_unconverged : int
-        Poses stopped by ``max_rounds``.
-    tol, per_joint, dims, Q_valid, Q_workspace, normalisation, containment
-        The inputs and counts, as in :class:`~cagekit.metrics.results.ObjectScore`.
-    engine_evaluations, pairs_evaluated : int
-        Engine calls (set point x stencil pose) and cage-strength pairs of the refinement.
-    seconds : float
-        Wall time, round 0 included.
-    """
-
-    object: str
-    Q: int
-    H_O: float
-    H_O_err: float
-    mean_radius: float
-    mean_radius_err: float
-    mean_cage_radius: float
-    mean_cage_radius_err: float
-    radius: np.ndarray = dfield(repr=False)
-    radius_err: np.ndarray = dfield(repr=False)
-    cage_radius: np.ndarray = dfield(repr=False)
-    cage_radius_err: np.ndarray = dfield(repr=False)
-    uniform: object = dfield(repr=False, default=None)
-    rounds: np.ndarray = dfield(repr=False, default=None)
-    setpoint_counts: np.ndarray = dfield(repr=False, default=None)
-    setpoints: dict = dfield(repr=False, default_factory=dict)
-    converged: bool = True
-    n_unconverged: int = 0
-    tol: float = 0.01
-    per_joint: int = 4
-    dims: int = 2
-    Q_valid: int = 0
-    Q_workspace: int = 0
-    normalisation: str = "workspace"
-    containment: bool = False
-    engine_evaluations: int = 0
-    pairs_evaluated: int = 0
-    seconds: float = 0.0
-
-    def to_dict(self, spec: str | None = None) -> dict:
-        """The JSON item: ``object``, ``H_O``, ``H_O_err``, the mean radii and their errors, counts, the round-0
-        (uniform) values, the set points per finger (median and maximum over the refined poses), timing."""
-        cnt = self.setpoint_counts[np.isfinite(self.radius)] if self.setpoint_counts is not None else np.zeros((0, 2))
-        return {"object": self.object if spec is None else spec, "H_O": float(self.H_O), "H_O_err": float(self.H_O_err),
-                "mean_radius": float(self.mean_radius), "mean_radius_err": float(self.mean_radius_err),
-                "mean_cage_radius": float(self.mean_cage_radius),
-                "mean_cage_radius_err": float(self.mean_cage_radius_err),
-                "Q": int(self.Q), "Q_valid": int(self.Q_valid), "Q_workspace": int(self.Q_workspace),
-                "normalisation": self.normalisation, "containment": bool(self.containment), "tol": float(self.tol),
-                "per_joint": int(self.per_joint), "converged": bool(self.converged),
-                "n_unconverged": int(self.n_unconverged),
-                "max_rounds_used": int(self.rounds.max()) if self.rounds is not None and self.rounds.size else 0,
-                "setpoints_per_finger_median": [float(v) for v in np.median(cnt, axis=0)] if len(cnt) else [],
-                "setpoints_per_finger_max": [int(v) for v in np.max(cnt, axis=0)] if len(cnt) else [],
-                "uniform": {"H_O": float(self.uniform.H_O), "mean_radius": float(self.uniform.mean_radius),
-                            "mean_cage_radius": float(self.uniform.mean_cage_radius)} if self.uniform else None,
-                "engine_evaluations": int(self.engine_evaluations), "pairs_evaluated": int(self.pairs_evaluated),
-                "seconds": round(float(self.seconds), 3)}
+    out = []
+    for f in hand.fingers:
+        n = f.n_actuators
+        v = START_PER_JOINT.get(n, 4) if per_joint is None else (
+            per_joint[n] if isinstance(per_joint, Mapping) else per_joint)
+        if int(v) != v or int(v) < 2:
+            raise UserError(f"set points per actuator must be integers >= 2, got {v!r}", source="per_joint")
+        out.append(int(v))
+    return out
 
 
-def refined_scores(hand, shape, grid=None, *, tol: float = 0.01, per_joint: int = 4, sizes=None,
-                   containment: bool = False, normalisation: str = "workspace", max_rounds: int = 8,
-                   min_rounds: int = 2, floor: float = 0.1, facets: int | None = None, top: int = 3,
-                   max_level: int = 12, chunk: int = 64, keep_setpoints: bool = False,
+def _changes(h, window: int) -> float:
+    d = np.diff(np.asarray(h, dtype=float)[-(window + 1):])
+    return float(max(0.0, d.max())) if len(d) else float("inf")
+
+
+def refine_pose(field, pose, forces, points, r0: float, rc0: float, opts: dict) -> PoseRefiner:
+    """The per-pose state of the refinement at ``pose`` of the round-0 ``field`` (for :func:`refined_scores` and
+    checks: :func:`cagekit.metrics.adaptive_pose.uniform_radii` takes it as ``union``)."""
+    return PoseRefiner(field, pose, forces, points, r0, rc0, opts)
+
+
+def refined_scores(hand, shape, grid=None, *, tol: float = 0.01, per_joint=None, sizes=None,
+                   containment: bool = False, normalisation: str = "workspace", max_rounds: int = 24,
+                   min_rounds: int = WINDOW, floor: float = 0.1, facets: int | None = None, top: int = 3,
+                   cross: int = 8, explore: int = 32, max_level: int = 16, chunk: int = 128,
+                   keep_setpoints: bool = False, keep_refiners: list | None = None,
                    progress: Callable[[int, int], None] | None = None) -> AdaptiveScores:
     """H_O, the mean radii and the per-pose radii of ``hand`` and ``shape`` refined to ``tol``, with error estimates.
 
@@ -182,36 +113,39 @@ def refined_scores(hand, shape, grid=None, *, tol: float = 0.01, per_joint: int 
     grid : PoseGrid, optional
         Default :meth:`PoseGrid.default` with 24 x 12 positions and 6 orientations (``hand_scores``' sizes).
     tol : float
-        Relative tolerance of each pose's radii (module docstring: the stopping rule), > 0.
-    per_joint : int
-        Uniform set points per actuator of round 0 (>= 2).
+        Relative tolerance (module docstring: the stopping rule), > 0.
+    per_joint : int, mapping {actuators: int}, optional
+        Round 0's uniform set points per actuator (default :data:`START_PER_JOINT`).
     sizes : per-finger fast-engine joint-grid sizes, optional (the engine's default per finger).
     containment, normalisation
         As in :func:`~cagekit.metrics.scores.field_scores`.
     max_rounds, min_rounds : int
-        Refinement rounds at most per pose, and before any pose may stop.  ``max_rounds=0`` returns the
-        round-0 (uniform) scores with infinite error estimates.
+        Refinement rounds at most, and before a pose may stop.  ``max_rounds=0`` returns the round-0
+        (uniform) scores with unknown (infinite) error estimates.
     floor : float
         The stopping rule's floor, a fraction of the round-0 mean radius over the valid poses.
     facets : int, optional
         Nearest facets refined per round (default :data:`FACETS` by force dimension).
-    top : int
-        Also refine, per facet normal, the ``top`` set points of each finger (and caging pairs) of largest
-        non-zero support.
+    top, cross : int
+        Per facet normal, also refine the ``top`` set points of each finger (and caging pairs) of largest
+        non-zero support, and evaluate the caging pairs of each finger's ``cross`` best set points.
+    explore : int
+        Set points per finger and round spread over the whole range (a scrambled Sobol' sequence), besides the
+        refinement around the deciding inputs: the search's global part (a power of 2).
     max_level : int
         Finest lattice level (spacing h0 / 2**max_level) a set point is refined to.
     chunk : int
-        Poses refined together (their per-pose state held at once).
+        Poses refined together (their per-pose state held at once; the pooled rate is per chunk).
     keep_setpoints : bool
         Keep each refined pose's set points in :attr:`AdaptiveScores.setpoints`.
+    keep_refiners : list, optional
+        If given, each refined pose's :class:`~cagekit.metrics.adaptive_pose.PoseRefiner` is appended to it
+        (for checks: :func:`~cagekit.metrics.adaptive_pose.uniform_radii` takes one as ``union``).
     progress : callable(done, total), optional
-        Called after each refined pose.
-
-    Returns
-    -------
-    AdaptiveScores
+        Called after each round of each chunk with the poses finished and the poses to refine.
     """
-    from cagekit.energy.field import PoseGrid, compute_field, setpoint_grid
+    from cagekit.energy.field import PoseGrid, compute_field
+    from cagekit.energy.grids import finger_setpoint_grid
     from cagekit.errors import UserError
     from cagekit.geometry.shapes import parse_object
     from cagekit.kinematics.handfile import load_hand
@@ -224,88 +158,102 @@ def refined_scores(hand, shape, grid=None, *, tol: float = 0.01, per_joint: int 
     check_normalisation(normalisation)
     if not tol > 0:
         raise UserError(f"the tolerance must be > 0, got {tol!r}", source="--tol")
-    if int(per_joint) < 2:
-        raise UserError(f"per_joint must be >= 2, got {per_joint!r}", source="per_joint")
+    pj = start_per_joint(per_joint, hand)
     grid = PoseGrid.default(hand, shape, 24, 12, 6) if grid is None else grid
-    fld = compute_field(hand, shape, grid, finger_setpoints=setpoint_grid(hand, int(per_joint)), displaced=True,
-                        sizes=sizes, palm_poses=False, independent=True)
+    sps = [finger_setpoint_grid(f, k) for f, k in zip(hand.fingers, pj)]
+    fld = compute_field(hand, shape, grid, finger_setpoints=sps, displaced=True, sizes=sizes, palm_poses=False,
+                        independent=True)
     base = field_scores(fld, containment=containment, normalisation=normalisation)
     d = gradient_dims(shape, grid)
-    opts = {"per_joint": int(per_joint), "sizes": sizes, "containment": bool(containment),
+    opts = {"per_joint": pj, "sizes": sizes, "containment": bool(containment),
             "facets": int(FACETS[d] if facets is None else facets), "band": 0.0, "max_level": int(max_level),
-            "top": int(top), "travel": True, "rows": True}
+            "top": int(top), "cross": int(cross), "explore": int(explore), "travel": True, "rows": True}
     idx = valid_pose_indices(fld)
     partner = mirror_partner(fld)
     todo = idx if partner is None else idx[idx <= partner[idx]]
     r0, rc0 = base.radius.ravel(), base.cage_radius.ravel()
-    floors = (floor * float(np.mean(r0[idx])) if len(idx) else 0.0,
-              floor * float(np.mean(rc0[idx])) if len(idx) else 0.0)
+    floors = [floor * float(np.mean(v[idx])) if len(idx) else 0.0 for v in (r0, rc0)]
     n = grid.size
-    out = {k: np.full(n, np.nan) for k in ("r", "rc", "er", "erc")}
-    rounds = np.zeros(n, dtype=np.int64)
-    counts = np.tile(np.array([len(s) for s in fld.finger_setpoints], dtype=np.int64), (n, 1))
-    kept: dict = {}
-    stats = {"ev": 0, "pairs": 0}
-    bad = np.zeros(n, dtype=bool)
-    done = 0
-    for c0 in range(0, len(todo), max(1, int(chunk))):
-        part = todo[c0:c0 + max(1, int(chunk))]
+    acc = {"r": r0.copy(), "rc": rc0.copy(), "er": np.full(n, np.nan), "erc": np.full(n, np.nan),
+           "rounds": np.zeros(n, dtype=np.int64), "bad": np.zeros(n, dtype=bool),
+           "counts": np.tile(np.array([len(sp) for sp in sps], dtype=np.int64), (n, 1))}
+    acc["er"][idx] = acc["erc"][idx] = np.inf if max_rounds < min_rounds else 0.0
+    stats = {"ev": 0, "pairs": 0, "kept": {}, "done": 0}
+    step = max(1, int(chunk))
+    for c0 in range(0, len(todo), step):
+        part = todo[c0:c0 + step]
         vecs, pts = _finger_vectors(fld, part, d), _finger_points(fld, part)
-        for j, flat in enumerate(part):
-            pose = np.unravel_index(int(flat), grid.shape)
-            pr = PoseRefiner(fld, pose, [v[:, j] for v in vecs], [p[:, j] for p in pts], r0[flat], rc0[flat], opts)
-            er, erc, k = _refine_pose(pr, tol, floors, max_rounds, min_rounds)
-            bad[flat] = er > tol * max(pr.r[-1], floors[0]) or erc > tol * max(pr.rc[-1], floors[1])
-            out["r"][flat], out["rc"][flat], out["er"][flat], out["erc"][flat] = pr.r[-1], pr.rc[-1], er, erc
-            rounds[flat], counts[flat] = k, pr.setpoint_counts()
+        prs = [refine_pose(fld, np.unravel_index(int(q), grid.shape), [v[:, j] for v in vecs],
+                           [p[:, j] for p in pts], r0[q], rc0[q], opts) for j, q in enumerate(part)]
+        _refine_chunk(prs, part, acc, tol, floors, max_rounds, min_rounds, stats, len(todo), progress)
+        for pr, q in zip(prs, part):
             stats["ev"] += pr.evaluated
             stats["pairs"] += pr.pairs_evaluated
             if keep_setpoints:
-                kept[tuple(int(i) for i in pose)] = tuple(s.theta.copy() for s in pr.sets)
-            done += 1
-            if progress is not None:
-                progress(done, len(todo))
-    if partner is not None:  # a mirror-symmetric field: the partner pose has the mirrored sets, the same radii
-        for v in (*out.values(), rounds, counts, bad):
-            v[partner[todo]] = v[todo]
-    stats["unconverged"] = int(np.count_nonzero(bad))
-    return _assemble(base, fld, out, rounds, counts, kept, stats, tol, per_joint, d, normalisation, containment,
-                     time.perf_counter() - t0)
+                stats["kept"][pr.pose] = tuple(s.theta.copy() for s in pr.sets)
+            if keep_refiners is not None:
+                keep_refiners.append(pr)
+        del prs, vecs, pts
+    if partner is not None:  # mirror-symmetric: the partner pose has the mirrored sets, hence the same radii
+        for k in acc:
+            acc[k][partner[todo]] = acc[k][todo]
+    return _assemble(base, fld, acc, stats, tol, pj, d, normalisation, containment, time.perf_counter() - t0)
 
 
-def _refine_pose(pr: PoseRefiner, tol: float, floors, max_rounds: int, min_rounds: int):
-    """Refine one pose until its stopping rule holds; returns (err_r, err_rc, rounds)."""
-    if pr.stencil.flat_axes():  # a force component undefined for every input: both radii 0 for any inputs
-        return 0.0, 0.0, 0
+def _refine_chunk(prs, part, acc, tol, floors, max_rounds, min_rounds, stats, total, progress):
+    """Refine a chunk of poses round by round, each until its stopping rule holds (module docstring)."""
+    live = [j for j, pr in enumerate(prs) if not pr.stencil.flat_axes()]
+    for j, pr in enumerate(prs):  # a force component undefined for every input: radius 0 for any inputs
+        if j not in live:
+            acc["er"][part[j]] = acc["erc"][part[j]] = 0.0
+    rates = {"r": [], "rc": []}
     k = 0
-    er = erc = float("inf")
-    while k < max_rounds:
-        pr.refine()
+    while live and k < max_rounds:
         k += 1
-        er, erc = pose_error(pr.r, min_rounds=min_rounds), pose_error(pr.rc, min_rounds=min_rounds)
-        if er <= tol * max(pr.r[-1], floors[0]) and erc <= tol * max(pr.rc[-1], floors[1]):
-            break
-    return er, erc, k
+        before = {key: sum(getattr(prs[j], key)[-1] for j in live) for key in rates}
+        for j in live:
+            prs[j].refine()
+        for key in rates:
+            after = sum(getattr(prs[j], key)[-1] for j in live)
+            rates[key].append((after - before[key]) / after if after > 0 else 0.0)
+        pooled = {key: (max(v[-WINDOW:]) if len(v) >= min_rounds else np.inf) for key, v in rates.items()}
+        still = []
+        for j in live:
+            pr, q = prs[j], part[j]
+            e = [GROWTH * max(_changes(h, WINDOW) if len(h) > min_rounds else np.inf, pooled[key] * h[-1])
+                 for key, h in (("r", pr.r), ("rc", pr.rc))]
+            acc["r"][q], acc["rc"][q], acc["er"][q], acc["erc"][q] = pr.r[-1], pr.rc[-1], e[0], e[1]
+            acc["rounds"][q], acc["counts"][q] = k, pr.setpoint_counts()
+            ok = e[0] <= tol * max(pr.r[-1], floors[0]) and e[1] <= tol * max(pr.rc[-1], floors[1])
+            acc["bad"][q] = not ok
+            if ok:
+                stats["done"] += 1
+            else:
+                still.append(j)
+        live = still
+        if progress is not None:
+            progress(stats["done"], total)
+    stats["done"] += len(live)
 
 
-def _assemble(base, fld, out, rounds, counts, kept, stats, tol, per_joint, d, normalisation, containment, seconds):
+def _assemble(base, fld, acc, stats, tol, pj, d, normalisation, containment, seconds) -> AdaptiveScores:
     from cagekit.metrics.scores import valid_pose_indices
 
     idx = valid_pose_indices(fld)
     U = float(fld.hand.u_max)
     nQ = base.Q
-    sums = {k: float(np.sum(out[k][idx])) for k in out}
-    shape3 = fld.grid.shape
+    tot = {k: float(np.sum(acc[k][idx])) for k in ("r", "rc", "er", "erc")}
+    g = fld.grid.shape
+    arr = {k: np.where(fld.valid.ravel(), acc[k], np.nan).reshape(g) for k in ("r", "rc", "er", "erc")}
     return AdaptiveScores(
         object=base.object, Q=nQ,
-        H_O=normalised_sum(sums["rc"], nQ) / U if U > 0 else 0.0,
-        H_O_err=normalised_sum(sums["erc"], nQ) / U if U > 0 else 0.0,
-        mean_radius=normalised_sum(sums["r"], nQ), mean_radius_err=normalised_sum(sums["er"], nQ),
-        mean_cage_radius=normalised_sum(sums["rc"], nQ), mean_cage_radius_err=normalised_sum(sums["erc"], nQ),
-        radius=out["r"].reshape(shape3), radius_err=out["er"].reshape(shape3),
-        cage_radius=out["rc"].reshape(shape3), cage_radius_err=out["erc"].reshape(shape3),
-        uniform=base, rounds=rounds.reshape(shape3), setpoint_counts=counts.reshape(shape3 + (2,)), setpoints=kept,
-        converged=stats["unconverged"] == 0, n_unconverged=int(stats["unconverged"]), tol=float(tol),
-        per_joint=int(per_joint), dims=d, Q_valid=base.Q_valid, Q_workspace=base.Q_workspace,
+        H_O=normalised_sum(tot["rc"], nQ) / U if U > 0 else 0.0,
+        H_O_err=normalised_sum(tot["erc"], nQ) / U if U > 0 else 0.0,
+        mean_radius=normalised_sum(tot["r"], nQ), mean_radius_err=normalised_sum(tot["er"], nQ),
+        mean_cage_radius=normalised_sum(tot["rc"], nQ), mean_cage_radius_err=normalised_sum(tot["erc"], nQ),
+        radius=arr["r"], radius_err=arr["er"], cage_radius=arr["rc"], cage_radius_err=arr["erc"],
+        uniform=base, rounds=acc["rounds"].reshape(g), setpoint_counts=acc["counts"].reshape(g + (2,)),
+        setpoints=stats["kept"], converged=not acc["bad"][idx].any(), n_unconverged=int(acc["bad"][idx].sum()),
+        tol=float(tol), per_joint=tuple(pj), dims=d, Q_valid=base.Q_valid, Q_workspace=base.Q_workspace,
         normalisation=normalisation, containment=bool(containment), engine_evaluations=int(stats["ev"]),
         pairs_evaluated=int(stats["pairs"]), seconds=seconds)

@@ -1,4 +1,4 @@
-"""One finger's set points at one pose of the adaptive refinement (:mod:`cagekit.metrics.adaptive`), on a dyadic lattice.
+"""One finger's set points at one pose of the adaptive refinement (:mod:`cagekit.metrics.adaptive`): a dyadic lattice.
 
 The refinement starts from the uniform ``per_joint`` set points of each actuator (spacing
 h0 = (hi - lo) / (per_joint - 1)) and adds, around a set point that decides a radius, its neighbours at

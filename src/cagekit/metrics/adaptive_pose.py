@@ -1,22 +1,24 @@
-"""The adaptive refinement at one pose (:mod:`cagekit.metrics.adaptive`): per-pose set-point lists, the engine on
-the pose's finite-difference stencil, the two radii and the inputs that decide them.
+"""The adaptive refinement at one pose (:mod:`cagekit.metrics.adaptive`): per-pose set-point lists, the two radii
+and the inputs that decide them.
 
-At a grid pose q the generalised force of a set point is the field's own finite difference: the engine
-gives U*(theta, q') at q and at the neighbours q' the field's gradient rule uses (x +- 1, y +- 1 and, for
-3-D force sets, beta +- 1 on the periodic axis, where defined), and
-:func:`cagekit.energy.gradients.gradient` is applied to exactly those energies on the block of grid poses
-around q.  The engine runs in its ``independent`` mode, in which U*(theta, q) is a function of theta and
-q alone (:mod:`cagekit.energy.engine`, "The batch and the answer"), so a set point's force is the same
-whatever other set points a pose holds, and the forces of the uniform set points equal the whole field's.
+The forces of new set points are the field's own finite differences, from the engine on the pose's stencil
+(:class:`~cagekit.metrics.adaptive_stencil.PoseStencil`).  Each round (:meth:`PoseRefiner.refine`):
 
 * Plain radius r: the fingers' sets (every set point of each, a :class:`FingerSet`) are summed in the
   Minkowski sense (:func:`cagekit.metrics.ball.minkowski_ball_radius`, as :func:`field_scores` does); the
   facets nearest the origin are found on the sums of the fingers' hull vertices only, and each facet
-  vertex names one set point per finger.
+  vertex names one set point per finger.  Those set points, and per facet normal the ``top`` set points of
+  each finger of largest non-zero support, are refined: their lattice neighbours at half the spacing they
+  were last refined at are added (a new point starts one level coarser, so that a moving optimum can travel
+  at constant step), and ``explore`` points per finger spread over the whole range (a scrambled Sobol'
+  sequence) are added as the search's global part.
 * Caging radius r_cage: a list of finger set-point *pairs*.  It starts as every pair of the uniform set
-  points (the field's inputs) and grows by the pairs of the neighbourhoods of the pairs on the nearest
-  facets: never the product of the fingers' whole lists.  Of the pairs evaluated only the hull vertices of
-  the cage-scaled set are kept (a point inside the hull can never become a vertex as the set grows).
+  points (the field's inputs) and grows by: the product of the neighbourhoods of each pair on the nearest
+  facets (and of the best new pairs along their normals); each such pair's set points paired with every set
+  point of the other finger (a search along each finger: the strength depends on both configurations); and
+  the pairs of the ``cross`` best set points of each finger along each normal.  Never the product of the
+  fingers' whole lists.  Of the pairs evaluated only the hull vertices of the cage-scaled set are kept (a
+  point inside the hull can never become a vertex as the set grows).
 
 Both sets only grow, so both radii are non-decreasing from round to round.
 """
@@ -27,98 +29,16 @@ import numpy as np
 
 from cagekit.constants import TOL_CONTACT
 from cagekit.metrics.adaptive_hull import hull_index, nearest_facets
-from cagekit.metrics.adaptive_lattice import FingerSet
+from cagekit.metrics.adaptive_lattice import LMAX, FingerSet
+from cagekit.metrics.adaptive_stencil import PoseStencil
 from cagekit.metrics.ball import minkowski_ball_radius
 
-__all__ = ["PoseStencil", "PoseRefiner", "stencil"]
+__all__ = ["PoseRefiner"]
 
 _PAIR = np.int64(1) << 32  # pair key a * _PAIR + b
 
-
-def stencil(grid, defined: np.ndarray, shape, pose: tuple[int, int, int], d: int):
-    """The poses whose energies the gradient at ``pose`` uses, and the block that holds them.
-
-    Returns
-    -------
-    cells : (m, 3) int
-        Grid indices, the pose itself first, then its defined neighbours along x, y (and beta when d = 3).
-    block : tuple of 3 slices
-        The x and y ranges around the pose and the whole beta axis (periodic differences need it).
-    """
-    import math
-
-    ix, iy, ib = pose
-    nx, ny, nb = grid.shape
-    cells = [pose]
-    for ax, n in ((0, nx), (1, ny), (2, nb)):
-        if ax == 2 and d < 3:
-            break
-        if n < 2:
-            continue
-        periodic = ax == 2 and math.isfinite(shape.period)
-        for s in (-1, 1):
-            c = list(pose)
-            c[ax] += s
-            if periodic:
-                c[ax] %= n
-            elif not 0 <= c[ax] < n:
-                continue
-            if defined[tuple(c)] and tuple(c) not in cells:
-                cells.append(tuple(c))
-    block = (slice(max(ix - 1, 0), ix + 2), slice(max(iy - 1, 0), iy + 2), slice(0, nb))
-    return np.array(cells, dtype=np.int64), block
-
-
-class PoseStencil:
-    """The engine at one pose's finite-difference stencil: forces and displaced joint points of any set points.
-
-    Parameters
-    ----------
-    field : EnergyField
-        Gives the hand, the object, the grid and its :attr:`~EnergyField.defined` mask (which does not depend
-        on the set points: the object clear of the palm and of every open finger).
-    pose : (int, int, int)
-        Grid index of the pose.
-    d : int
-        Force dimension (2 or 3, :func:`cagekit.metrics.radii.gradient_dims`).
-    sizes : per-finger engine joint-grid sizes, or None (the engine's default).
-    """
-
-    def __init__(self, field, pose, d: int, sizes=None):
-        from cagekit.energy.grids import PoseGrid
-
-        grid = field.grid
-        self.hand, self.shape, self.d, self.sizes = field.hand, field.shape, d, sizes
-        self.cells, block = stencil(grid, field.defined, field.shape, pose, d)
-        self.poses = np.ascontiguousarray(grid.poses[tuple(self.cells.T)])
-        bx, by, bb = block
-        self.grid = PoseGrid(grid.x[bx], grid.y[by], grid.beta[bb])
-        self.defined = field.defined[bx, by, bb]
-        self.at = (self.cells[:, 0] - bx.start, self.cells[:, 1] - by.start, self.cells[:, 2])
-        self.centre = tuple(int(c[0]) for c in self.at)
-        self.evaluated = 0
-
-    def flat_axes(self) -> bool:
-        """Whether some force component is undefined at the pose (no defined neighbour on its axis): the
-        field's rule makes it 0 for every input, so the force set is flat and both radii are 0 for any inputs."""
-        diff = self.cells[1:] - self.cells[0]
-        return any(not np.any(diff[:, ax] != 0) for ax in range(self.d))
-
-    def evaluate(self, k: int, theta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Forces (S, d) and displaced joint points (S, n + 1, 2) of finger k's set points ``theta`` (S, n)."""
-        from cagekit.energy.fast import finger_energy
-        from cagekit.energy.gradients import gradient
-        from cagekit.kinematics.fk import finger_points
-
-        f = self.hand.fingers[k]
-        E, D = finger_energy(f, self.shape, self.poses, np.ascontiguousarray(theta, dtype=float),
-                             sizes=None if self.sizes is None else self.sizes[k], independent=True)
-        self.evaluated += E.size
-        block = np.full((len(theta),) + self.defined.shape, np.nan)
-        block[(slice(None),) + self.at] = E
-        g = gradient(block, self.grid, self.shape, self.defined)[(slice(None),) + self.centre][:, :self.d]
-        g = np.ascontiguousarray(np.nan_to_num(g, nan=0.0, posinf=0.0, neginf=0.0))
-        return g, finger_points(f, D[:, 0, :])
+#: Lattice level of the exploration points (spacing h0 / 2**EXPLORE_LEVEL).
+EXPLORE_LEVEL = 6
 
 
 class PoseRefiner:
@@ -147,12 +67,17 @@ class PoseRefiner:
         self.d = forces0[0].shape[1]
         self.opts = opts
         self.stencil = PoseStencil(field, self.pose, self.d, opts.get("sizes"))
-        self.sets = [FingerSet(f.input_lo, f.input_hi, opts["per_joint"], sp, g, p)
-                     for f, sp, g, p in zip(field.hand.fingers, field.finger_setpoints, forces0, points0)]
+        pj = opts["per_joint"]
+        pj = [pj] * len(forces0) if np.isscalar(pj) else list(pj)
+        self.sets = [FingerSet(f.input_lo, f.input_hi, k, sp, g, p)
+                     for f, k, sp, g, p in zip(field.hand.fingers, pj, field.finger_setpoints, forces0, points0)]
         self.r = [float(r0)]
         self.rc = [float(rc0)]
         self.cage_pairs = None  # (n, 2) hull-vertex pairs of the caging set, created when first needed
         self.cage_pts = None
+        self._cage_normals = None
+        self._cage_next = None  # pairs to refine next round besides the hull's (the best new ones)
+        self._sobol: dict = {}
         self.pairs_evaluated = 0
 
     @property
@@ -163,10 +88,29 @@ class PoseRefiner:
     def _evaluate(self, k: int, theta: np.ndarray):
         return self.stencil.evaluate(k, theta)
 
-    def _refine_finger(self, k: int, active) -> None:
-        """Add the neighbours of finger k's ``active`` set points at one level finer than each was refined."""
+    def _explore(self, k: int) -> dict:
+        """``explore`` new set points of finger k spread over its whole range (a scrambled Sobol' sequence, seeded
+        by the pose and the finger, snapped to the lattice at level :data:`EXPLORE_LEVEL`), each entered at
+        level 1 so that, if it decides a radius, it is refined at a quarter of the start spacing: the global
+        part of the search, which finds what no refinement around the current deciding inputs can reach."""
+        m = int(self.opts.get("explore", 0))
+        if m <= 0:
+            return {}
+        from scipy.stats import qmc
+
         S = self.sets[k]
-        new: dict[tuple, int] = {}
+        if k not in self._sobol:
+            self._sobol[k] = qmc.Sobol(S.n, scramble=True, seed=_seed(self.pose, k))
+        u = self._sobol[k].random(m)
+        unit = np.int64(1) << (LMAX - EXPLORE_LEVEL)
+        ms = np.round(u * (S.top // unit)).astype(np.int64) * unit
+        return {tuple(r): 1 for r in ms.tolist() if tuple(r) not in S.key}
+
+    def _refine_finger(self, k: int, active) -> None:
+        """Add the neighbours of finger k's ``active`` set points at one level finer than each was refined, and
+        the exploration points (:meth:`_explore`)."""
+        S = self.sets[k]
+        new: dict[tuple, int] = self._explore(k)
         for i in sorted(set(int(a) for a in active)):
             L = int(S.level[i]) + 1
             if L > self.opts["max_level"]:
@@ -230,6 +174,10 @@ class PoseRefiner:
             pairs, pts = pairs[live], pts[live]
         else:
             pts = np.zeros((0, self.d))
+        m = int(self.opts.get("top", 0))
+        if m > 0 and self._cage_normals is not None and len(self._cage_normals) and len(pts):
+            # the best new pairs along the nearest facets' normals, hull vertices or not: refined next round
+            self._cage_next = pairs[_top(pts, self._cage_normals, m)]
         if self.cage_pairs is not None:
             pairs = np.vstack([self.cage_pairs, pairs])
             pts = np.vstack([self.cage_pts, pts])
@@ -255,7 +203,28 @@ class PoseRefiner:
         m = int(self.opts.get("top", 0))
         if m > 0 and len(normals):
             act = np.union1d(act, _top(self.cage_pts, normals, m))
-        return self.cage_pairs[act]
+        self._cage_normals = normals
+        out = self.cage_pairs[act]
+        if self._cage_next is not None and len(self._cage_next):
+            out = np.unique(np.vstack([out, self._cage_next]), axis=0)
+        self._cage_next = None
+        return out
+
+    def _cross_pairs(self) -> np.ndarray:
+        """Pairs of the fingers' best set points along each nearest caging facet's normal: for every such normal
+        n, the ``cross`` set points of each finger of largest non-zero n . w, all combined (the pairs a local
+        search from the current caging pairs would not reach)."""
+        m = int(self.opts.get("cross", 0))
+        normals = self._cage_normals
+        if m <= 0 or normals is None or len(normals) == 0:
+            return np.zeros((0, 2), dtype=np.int64)
+        A, B = self.sets
+        out = []
+        for n in normals:
+            ta, tb = _top(A.forces, n[None], m), _top(B.forces, n[None], m)
+            ia, ib = np.meshgrid(ta, tb, indexing="ij")
+            out.append(np.stack([ia.ravel(), ib.ravel()], axis=1))
+        return np.vstack(out).astype(np.int64)
 
     def cage_radius(self) -> float:
         if self.cage_pairs is None:
@@ -282,21 +251,20 @@ class PoseRefiner:
         if cage:
             A, B = self.sets
             new = []
-            zA = np.flatnonzero(~np.any(A.forces != 0.0, axis=1)) if self.opts.get("rows", False) else None
-            zB = np.flatnonzero(~np.any(B.forces != 0.0, axis=1)) if self.opts.get("rows", False) else None
+            rows = self.opts.get("rows", False)
+            allA, allB = np.arange(len(A)), np.arange(len(B))
             for a, b in pairs.tolist():
                 na = _existing(A, A.neighbours(a, int(A.level[a])))
                 nb = _existing(B, B.neighbours(b, int(B.level[b])))
                 ia, ib = np.meshgrid(na, nb, indexing="ij")
                 new.append(np.stack([ia.ravel(), ib.ravel()], axis=1))
-                # a zero-force set point's pairs differ only in their strength, which depends on where that
-                # finger is, anywhere in its free set: pair the other finger's set point with all of them
-                if zB is not None and not np.any(B.forces[b] != 0.0):
-                    new.append(np.stack([np.full(len(zB), a), zB], axis=1))
-                if zA is not None and not np.any(A.forces[a] != 0.0):
-                    new.append(np.stack([zA, np.full(len(zA), b)], axis=1))
-            if new:
-                self._cage_add(np.unique(np.vstack(new), axis=0))
+                if rows:
+                    # the strength depends on both configurations: pair each set point of an active pair with
+                    # every set point of the other finger (a search along each finger, not the product)
+                    new.append(np.stack([np.full(len(allB), a), allB], axis=1))
+                    new.append(np.stack([allA, np.full(len(allA), b)], axis=1))
+            new.append(self._cross_pairs())
+            self._cage_add(np.unique(np.vstack(new), axis=0))
         if r > 0.0 and self.cage_pairs is None:
             self._cage_start()
         rc = max(self.rc[-1], self.cage_radius()) if r > 0.0 else 0.0
@@ -307,6 +275,11 @@ class PoseRefiner:
     def setpoint_counts(self) -> list[int]:
         """Set points per finger at the pose."""
         return [len(s) for s in self.sets]
+
+
+def _seed(pose, k: int) -> int:
+    ix, iy, ib = (int(i) for i in pose)
+    return ((ix * 100_003 + iy) * 1_009 + ib) * 4 + k
 
 
 def _top(F: np.ndarray, normals: np.ndarray, m: int) -> np.ndarray:
@@ -323,40 +296,3 @@ def _top(F: np.ndarray, normals: np.ndarray, m: int) -> np.ndarray:
 
 def _existing(S: FingerSet, ms: np.ndarray) -> np.ndarray:
     return np.array([S.key[t] for t in map(tuple, ms.tolist()) if t in S.key], dtype=np.int64)
-
-
-def uniform_radii(field, pose, per_joint: int, *, d: int, sizes=None, containment: bool = False,
-                  chunk_pairs: int = 1_000_000, cage: bool = True) -> tuple[float, float, int]:
-    """Brute-force r and r_cage at one pose from ``per_joint`` uniform set points per actuator (a reference).
-
-    The forces are the engine's on the pose's stencil (:class:`PoseStencil`), the caging set every pair of
-    the fingers' set points, evaluated ``chunk_pairs`` at a time and reduced to its hull vertices after each
-    chunk, so memory stays bounded however fine the grid.  Returns (r, r_cage, set points per finger);
-    r_cage is NaN with ``cage=False`` (the plain radius alone).
-    """
-    from cagekit.energy.grids import finger_setpoint_grid
-    from cagekit.metrics.strength import cage_strength_kernel
-
-    st = PoseStencil(field, pose, d, sizes)
-    hand = field.hand
-    if st.flat_axes():
-        return 0.0, 0.0, len(finger_setpoint_grid(hand.fingers[0], per_joint))
-    G, P = zip(*(st.evaluate(k, finger_setpoint_grid(f, per_joint)) for k, f in enumerate(hand.fingers)))
-    r = minkowski_ball_radius(list(G))
-    if r <= 0.0 or not cage:
-        return r, (0.0 if r <= 0.0 else float("nan")), len(G[0])
-    SA, SB = len(G[0]), len(G[1])
-    step = max(1, chunk_pairs // SB)
-    keep = np.zeros((0, d))
-    q = np.ascontiguousarray(field.grid.poses[tuple(pose)][None, :])
-    for a0 in range(0, SA, step):
-        ia = np.arange(a0, min(SA, a0 + step))
-        pairs = np.stack(np.meshgrid(ia, np.arange(SB), indexing="ij"), axis=-1).reshape(-1, 2).astype(np.int64)
-        s = np.empty((len(pairs), 1))
-        cage_strength_kernel(P[0][:, None], P[1][:, None], pairs, q, float(field.shape.min_width), bool(containment),
-                             TOL_CONTACT, s)
-        pts = s[:, 0:1] * (G[0][pairs[:, 0]] + G[1][pairs[:, 1]])
-        pts = np.vstack([keep, pts[(s[:, 0] > 0.0) & np.any(pts != 0.0, axis=1)]])
-        keep = pts[hull_index(pts)] if len(pts) > d + 1 else pts
-    rc = nearest_facets(keep, 1)[0] if len(keep) else 0.0
-    return r, rc, SA
