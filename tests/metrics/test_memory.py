@@ -24,7 +24,7 @@ from cagekit.metrics import memory
 T42F = "builtin:t42f"
 
 MEASURE = r"""
-import json, resource
+import json
 from cagekit.design.topologies import planar_designs
 from cagekit.energy.field import PoseGrid
 from cagekit.geometry.shapes import parse_object
@@ -35,11 +35,16 @@ hand = planar_designs(("RR",), (0.25,), (0.4,), ())[0].hand()
 shapes = [parse_object("square:side=0.55")]
 grids = [PoseGrid.default(hand, s, 24, 12, 6) for s in shapes]
 est = planar_hand_bytes(hand, shapes, grids, 16)
-hand_scores(hand, shapes, nx=4, ny=3, nbeta=3, per_joint=2)  # warm-up: the compiled kernels, lazy imports
+# Warm-up with the same inputs on a small grid: every compiled kernel the run uses (a cold Numba cache
+# compiles them, and compilation's own peak, ~900 MB, is not the run's), and the lazy imports.
+hand_scores(hand, shapes, grids=[PoseGrid.default(hand, s, 4, 3, 3) for s in shapes], per_joint=16)
+with open("/proc/self/clear_refs", "w") as fh:  # reset the peak resident size (VmHWM; Linux >= 4.0)
+    fh.write("5")
 with open("/proc/self/statm") as fh:
     base = int(fh.read().split()[1]) * 4096
 hand_scores(hand, shapes, grids=grids, per_joint=16)
-peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
+with open("/proc/self/status") as fh:
+    peak = next(int(line.split()[1]) for line in fh if line.startswith("VmHWM")) * 1024
 print(json.dumps({"estimate": est, "measured": peak - base}))
 """
 
