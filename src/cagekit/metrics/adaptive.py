@@ -5,33 +5,28 @@ rise with the grid (docs/design.md: H still rises 10-25% from 7 to 13 set points
 at a pose is decided by few inputs, those on the hull facets nearest the origin, so
 :func:`refined_scores` refines there, pose by pose:
 
-1. Round 0 is the uniform field of ``per_joint`` set points per actuator, computed with the engine's
-   ``independent`` mode (U*(theta, q) a function of theta and q alone), and scored by :func:`field_scores`:
-   the round-0 radii, H_O and mean radii are exactly field_scores' for that field.
-2. Each round, at every pose not yet converged (:class:`~cagekit.metrics.adaptive_pose.PoseRefiner`):
-   take the ``facets`` facets nearest the origin of the plain set (Minkowski sum of the fingers' sets) and
-   of the caging set (finger set-point pairs), the set points spanning them, and the ``top`` set points of
-   each finger (or pairs) of largest non-zero support along each of those facets' normals; add their
-   neighbours on the dyadic lattice (:mod:`~cagekit.metrics.adaptive_lattice`) at half the spacing each
-   was last refined at; evaluate the engine for the new set points on the pose's finite-difference stencil
-   (so each force is the field's own gradient), and the caging pairs of the refined pairs'
-   neighbourhoods (and, for a pair with a zero-force set point, that finger's every zero-force set point);
-   recompute both radii.  Set points are never removed, so both radii are non-decreasing.
-3. A pose stops when both its radius estimates are below the tolerance (below) or after ``max_rounds``.
+1. Round 0 is the uniform field of :data:`START_PER_JOINT` (or ``per_joint``) set points per actuator,
+   computed with the engine's ``independent`` mode (U*(theta, q) a function of theta and q alone), and
+   scored by :func:`field_scores`: the round-0 radii, H_O and mean radii are exactly field_scores' for it.
+2. Each round, at every pose not yet stopped (:class:`~cagekit.metrics.adaptive_pose.PoseRefiner`, whose
+   docstring lists the rules): refine around the set points and caging pairs on the facets nearest the
+   origin (:data:`FACETS`) and the best supporters along their normals, explore the whole range with a
+   few Sobol' points, evaluate the new set points on the pose's finite-difference stencil only (each force
+   is the field's own gradient), recompute both radii.  Sets only grow: both radii are non-decreasing.
+3. A pose stops when both its error estimates are within the tolerance, or after ``max_rounds``.
 
-**Error estimate (per pose).**  With Delta_k = r_k - r_(k-1) the change of round k, the remaining error
-after round k is estimated as ``err_k = growth * max(Delta_k, Delta_(k-1))``: the larger of the last two
-changes (one round without a gain does not end a pose that gained the round before), times
-:data:`GROWTH`, the sum of a geometric series of changes with contraction rate 1/2 per halving of the
-local spacing (rate 1/2 is first order in the spacing, the order docs/design.md observed for the uniform
-grids, 0.4 - 1.4).  No estimate exists before ``min_rounds`` rounds (2).  A pose stops when
-``err <= tol * max(r, floor)`` for r and r_cage alike, the floor being ``floor`` times the round-0 mean
-of that radius over the valid poses, so that poses of radius near 0 do not run for ever: a near-zero
-pose may keep an error of tol * floor * mean.  The score's error is the sum of the per-pose errors over
-the same normalisation as the score (``H_O_err = sum_q err_cage(q) / (U_max Q)``).  The estimate cannot
-see an input region the refinement never samples (a narrow peak of the support inside a coarse cell not
-next to any refined input); ``docs/design.md`` ("Adaptive per-pose refinement") states how it held on
-the measured cases.
+**Error estimate and stopping rule.**  After round k (k >= ``min_rounds`` = :data:`WINDOW` = 3) a pose's
+error is ``GROWTH * max(c_k, c_pool * r_k)`` for each radius: c_k the largest change of the pose's radius
+over the last :data:`WINDOW` rounds, c_pool the largest relative change, over the same rounds, of the sum
+of that radius over the poses refined together (a ``chunk``), and :data:`GROWTH` = 2.  Radii rise in steps
+with plateaus of 1-3 rounds between them (each step an input region found), so one change alone reads 0 on
+a plateau; the window and the pooled term cover that (measured in docs/design.md, "Adaptive per-pose
+refinement (issue 17)").  A pose stops when ``err <= tol * max(r, floor * mean_0)`` for r and r_cage alike,
+``mean_0`` the round-0 mean of that radius over the valid poses, so that poses of radius near 0 do not run
+for ever (such a pose may keep an error of tol * floor * mean_0).  The score's error is the sum of the
+per-pose errors over the score's normalisation (``H_O_err = sum_q err_cage(q) / (U_max Q)``).  The
+estimate cannot see an input region the search never samples, and the search maximises forces, so it
+also finds the engine's errors that raise a force: docs/design.md states both as measured.
 
 **Poses.**  The valid poses are those of the round-0 field.  A pose that only a finer grid makes valid (a
 finger first reaches the object with an input between the coarse ones) is not added: measured, such poses
@@ -64,7 +59,8 @@ FACETS = {2: 8, 3: 16}
 #: Round 0's uniform set points per actuator by actuators per finger (65, 169 and 125 set points per finger).
 START_PER_JOINT = {1: 65, 2: 13, 3: 5}
 
-#: The estimate: ``GROWTH`` times the largest change of the last ``WINDOW`` rounds (module docstring).
+#: The estimate: ``GROWTH`` times the largest change of the last ``WINDOW`` rounds, per pose or pooled
+#: (module docstring).
 GROWTH = 2.0
 WINDOW = 3
 
