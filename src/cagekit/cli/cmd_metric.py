@@ -69,6 +69,13 @@ def register(subparsers) -> None:
     p.add_argument("--per-valid-pose", action="store_true",
                    help="divide each object's sum of radii by the hand's own count of valid poses instead of by the "
                         "workspace size, the grid poses free of the palm (the default, the same for every hand)")
+    p.add_argument("--tol", type=float, default=None, metavar="TOL",
+                   help="planar hands: refine the actuation inputs per pose until each radius is within the relative "
+                        "tolerance TOL (0 < TOL < 1; e.g. 0.01) and report H_err, and H_O_err per object "
+                        "(cagekit.metrics.adaptive; --per-joint is then ignored: round 0 starts from 65 / 13 / 5 set "
+                        "points per joint for 1- / 2- / 3-joint fingers). Minutes per object for 3-joint fingers, "
+                        "whose scores may not converge (reported as converged: false). Default: off, the uniform "
+                        "--per-joint grid")
     p.add_argument("--preset", choices=("test", "fast", "standard", "fine"), default=None,
                    help="spatial hands only: the resolution preset of 'cagekit rank spatial' (default standard: "
                         "about 40 s per object for model_b on two cores, over 2 min for the Allegro; fast: about "
@@ -129,6 +136,8 @@ def run(args) -> int:
     check_hand_memory(hand, shapes, [(nx, ny, nb if (s.rotational and nb > 1) else 1) for s in shapes], per,
                       source="--per-joint", lower="--per-joint (the set points per joint) or the pose grid (--nx, "
                       "--ny, --nbeta)")
+    if args.tol is not None:
+        return _run_refined(args, hand, shapes, nx, ny, nb)
     t0 = time.perf_counter()
     try:
         if args.containment and args.no_containment:
@@ -159,4 +168,46 @@ def run(args) -> int:
         g = "{nx}x{ny}x{nbeta}".format(**o["grid"])
         print(f"  {o['object']:<{w}}  {g:>9}  {o['Q']:>5}  {o['Q_valid']:>5}  {o['H_O']:>10.4g}  "
               f"{o['mean_radius']:>10.4g}  {o['mean_cage_radius']:>11.4g}")
+    return 0
+
+
+def _run_refined(args, hand, shapes, nx: int, ny: int, nb: int) -> int:
+    """``cagekit metric --tol``: the per-pose refined scores with their error estimates (issue 17)."""
+    import math
+
+    from cagekit.energy.field import PoseGrid
+    from cagekit.errors import UserError
+    from cagekit.metrics.adaptive import refined_scores
+
+    tol = args.tol
+    if not (math.isfinite(tol) and 0 < tol < 1):
+        raise UserError(f"must be a relative tolerance between 0 and 1 (e.g. 0.01), got {tol}", source="--tol")
+    if args.containment and args.no_containment:
+        raise UserError("give one of --containment and --no-containment", source="--containment")
+    norm = "per_valid_pose" if args.per_valid_pose else "workspace"
+    t0 = time.perf_counter()
+    items = []
+    for spec, shape in zip(args.object, shapes):
+        res = refined_scores(hand, shape, PoseGrid.default(hand, shape, nx, ny, nb), tol=tol,
+                             containment=args.containment, normalisation=norm)
+        item = res.to_dict(spec)
+        item["grid"] = {"nx": nx, "ny": ny, "nbeta": nb if shape.rotational else 1}
+        items.append(item)
+    elapsed = time.perf_counter() - t0
+    errs = [o["H_O_err"] for o in items]
+    # H is the mean of the objects' H_O (as without --tol); its error the mean of theirs (they add, then divide).
+    out = {"hand": hand.name, "tol": tol, "H": sum(o["H_O"] for o in items) / len(items),
+           "H_err": None if any(e is None for e in errs) else sum(errs) / len(errs),
+           "converged": all(o["converged"] for o in items), "elapsed_s": round(elapsed, 3), "objects": items}
+    if args.json:
+        print(json.dumps(out))
+        return 0
+    herr = "unknown" if out["H_err"] is None else f"{out['H_err']:.3g}"
+    print(f"{hand.name}: H = {out['H']:.6g} +- {herr} (tol {tol:g}, {nx} x {ny} positions, {nb} orientations of "
+          f"rotating objects; {elapsed:.1f} s){'' if out['converged'] else '; NOT converged at some poses'}")
+    w = max(len(s) for s in args.object)
+    for o in items:
+        e = "unknown" if o["H_O_err"] is None else f"{o['H_O_err']:.3g}"
+        print(f"  {o['object']:<{w}}  H_O = {o['H_O']:.4g} +- {e}  (uniform start {o['uniform']['H_O']:.4g}; "
+              f"{'converged' if o['converged'] else str(o['n_unconverged']) + ' poses not converged'})")
     return 0
