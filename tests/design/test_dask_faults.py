@@ -18,8 +18,8 @@ import time
 import pytest
 
 from cagekit.design.planar import PlanarConfig, score_planar_batch
-from cagekit.design.store import SweepStore
 from cagekit.design.sweep import run_sweep
+from tests.design.test_sweep import _dump
 
 distributed = pytest.importorskip("distributed")
 
@@ -38,14 +38,6 @@ def slow_planar_batch(batch, config):
 
 def _designs():
     return [(d.id, d.params()) for d in CONFIG.designs()]
-
-
-def _dump(path):
-    st = SweepStore.open(path)
-    try:
-        return st.dump()
-    finally:
-        st.close()
 
 
 def _stored(path) -> int:

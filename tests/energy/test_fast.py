@@ -25,7 +25,9 @@ N_COMBOS = {1: 16, 2: 24, 3: 24}
 SEED = 20261213
 
 
-def _agreement_records():
+def _agreement_records(independent: bool = False):
+    """The sample's records; ``independent`` runs the engine's batch-independent mode on the same sample
+    (tests/energy/test_setpoint_independence.py)."""
     records = []
     for n, combos in N_COMBOS.items():
         rng = np.random.default_rng([SEED, n])
@@ -34,7 +36,7 @@ def _agreement_records():
             shape = random_shape(rng)
             poses = np.array([random_pose(rng, f, shape) for _ in range(3)])
             thetas = np.array([random_setpoint(rng, f) for _ in range(3)])
-            E, A = finger_energy(f, shape, poses, thetas)
+            E, A = finger_energy(f, shape, poses, thetas, independent=independent)
             for i, th in enumerate(thetas):
                 for p, pose in enumerate(poses):
                     ref = solve_finger(f, shape, pose, th)

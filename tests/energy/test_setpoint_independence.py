@@ -15,9 +15,10 @@ import pytest
 
 import cagekit as ck
 from cagekit.constants import FAST_TOL_MAX, FAST_TOL_P99
-from cagekit.energy import finger_energy, solve_finger
+from cagekit.energy import finger_energy
 from cagekit.energy.field import PoseGrid, compute_field, setpoint_grid
-from tests.common import CIRCLE, SQUARE, random_finger, random_pose, random_setpoint, random_shape
+from tests.energy.test_fast import _agreement_records, _err
+from tests.common import CIRCLE, SQUARE, random_finger, random_pose, random_setpoint
 
 
 def uniform_setpoints(lo, hi, per_joint: int) -> np.ndarray:
@@ -141,30 +142,9 @@ def test_planar_tendon_setpoint_alone_in_a_grid_and_among_others(shape):
 # The sample of tests/energy/test_fast.py (test_agreement_*): fingers of 1-3 joints, R and P, against random
 # shapes, 3 poses x 3 set points per (finger, object), the same seeds; the same stated tolerances
 # (FAST_TOL_MAX per pair, FAST_TOL_P99 for the 99th percentile, fractions of U_max).
-N_COMBOS = {1: 16, 2: 24, 3: 24}
-SEED = 20261213
-
-
 @pytest.fixture(scope="module")
 def agreement():
-    records = []
-    for n, combos in N_COMBOS.items():
-        rng = np.random.default_rng([SEED, n])
-        for _ in range(combos):
-            f = random_finger(rng, n)
-            shape = random_shape(rng)
-            poses = np.array([random_pose(rng, f, shape) for _ in range(3)])
-            thetas = np.array([random_setpoint(rng, f) for _ in range(3)])
-            E, A = finger_energy(f, shape, poses, thetas, independent=True)
-            for i, th in enumerate(thetas):
-                for p, pose in enumerate(poses):
-                    ref = solve_finger(f, shape, pose, th)
-                    records.append(dict(n=n, finger=f, ref=ref, theta=th, fast=float(E[i, p]), alpha=A[i, p]))
-    return records
-
-
-def _err(r):
-    return abs(r["fast"] - r["ref"].energy) / r["finger"].u_max
+    return _agreement_records(independent=True)
 
 
 def test_independent_mode_against_the_reference(agreement):
@@ -176,6 +156,6 @@ def test_independent_mode_against_the_reference(agreement):
     assert errs.max() <= FAST_TOL_MAX, errs.max()
     assert np.percentile(errs, 99) <= FAST_TOL_P99, np.percentile(errs, 99)
     for r in valid:  # admissible: below the set point, above the open stop, U = w . (theta - alpha)
-        f, a, th = r["finger"], r["alpha"], r["theta"]
+        f, a, th = r["finger"], r["fast_alpha"], r["theta"]
         assert np.all(a <= th + 1e-12) and np.all(a >= f.lo - 1e-12)
         assert abs(r["fast"] - max(0.0, f.weights @ (th - a))) <= 1e-9

@@ -54,6 +54,12 @@ def test_embedded_tendon_finger_gives_the_underactuated_energies():
 def test_fast_engine_against_the_reference():
     """Random DH fingers (1-3 joints, R and P, random bases, mirrored, capsules) against cubes, boxes and
     spheres at poses near the fingers: the engine's stated accuracy (SPATIAL_TOL_*, fractions of U_max)."""
+    check_against_the_reference()
+
+
+def check_against_the_reference(independent: bool = False):
+    """The sample and the assertions of :func:`test_fast_engine_against_the_reference`; ``independent`` runs the
+    engine's batch-independent mode (tests/spatial/test_setpoint_independence.py)."""
     rng = np.random.default_rng(5)
     errs, contacts = [], 0
     for trial in range(24):
@@ -61,7 +67,7 @@ def test_fast_engine_against_the_reference():
         solid = [cube(0.3), box(0.35, 0.2, 0.15), sphere(0.15)][trial % 3]
         poses = np.array([random_pose_near(rng, f, solid) for _ in range(3)])
         sp = f.lo + rng.uniform(0, 1, (3, f.n_joints)) * (f.hi - f.lo)
-        e, d = finger_energy(f, solid, poses, sp)
+        e, d = finger_energy(f, solid, poses, sp, independent=independent)
         for p in range(3):
             prob = _Problem(f, solid, poses[p])
             for i in range(3):
@@ -75,8 +81,8 @@ def test_fast_engine_against_the_reference():
                 errs.append(abs(e[i, p] - ref.energy) / f.u_max)
     errs = np.array(errs)
     assert contacts >= 40  # the sample exercises contacts, not only free motion
-    assert errs.max() <= SPATIAL_TOL_MAX
-    assert np.percentile(errs, 99) <= SPATIAL_TOL_P99
+    assert errs.max() <= SPATIAL_TOL_MAX, errs.max()
+    assert np.percentile(errs, 99) <= SPATIAL_TOL_P99, np.percentile(errs, 99)
     assert np.median(errs) <= 1e-5
 
 

@@ -10,12 +10,12 @@ import pytest
 
 from cagekit.spatial import cube, load_spatial_hand
 from cagekit.spatial.chain import ChainFinger, dh_as_chain
-from cagekit.spatial.engine import SPATIAL_TOL_MAX, SPATIAL_TOL_P99, finger_energy
+from cagekit.spatial.engine import finger_energy
 from cagekit.spatial.field import Workspace, compute_spatial_field, finger_inputs
 from cagekit.spatial.objects import box, sphere
-from cagekit.spatial.reference import _Problem, solve_finger
 from tests.energy.test_setpoint_independence import assert_independent, contact_poses, uniform_setpoints
 from tests.spatial.common import random_dh_finger, random_pose_near
+from tests.spatial.test_engine import check_against_the_reference
 
 
 def _check(f, solid, rng, uniform, targets, others, sizes=None, n_contact=5, n_other=2):
@@ -89,30 +89,7 @@ def test_spatial_field_independent_of_its_input_list():
 def test_independent_mode_against_the_reference():
     """The sample and tolerances of tests/spatial/test_engine.py::test_fast_engine_against_the_reference (random
     1-3 joint DH fingers, cubes, boxes, spheres; SPATIAL_TOL_* of U_max), in the independent mode."""
-    rng = np.random.default_rng(5)
-    errs, contacts = [], 0
-    for trial in range(24):
-        f = random_dh_finger(rng)
-        solid = [cube(0.3), box(0.35, 0.2, 0.15), sphere(0.15)][trial % 3]
-        poses = np.array([random_pose_near(rng, f, solid) for _ in range(3)])
-        sp = f.lo + rng.uniform(0, 1, (3, f.n_joints)) * (f.hi - f.lo)
-        e, d = finger_energy(f, solid, poses, sp, independent=True)
-        for p in range(3):
-            prob = _Problem(f, solid, poses[p])
-            for i in range(3):
-                ref = solve_finger(f, solid, poses[p], sp[i])
-                if not ref.valid:
-                    assert np.isnan(e[i, p])
-                    continue
-                assert prob.gap(d[i, p]) >= -1e-7
-                assert np.all(d[i, p] <= sp[i] + 1e-12) and np.all(d[i, p] >= f.lo - 1e-12)
-                contacts += ref.energy > 0
-                errs.append(abs(e[i, p] - ref.energy) / f.u_max)
-    errs = np.array(errs)
-    assert contacts >= 40
-    assert errs.max() <= SPATIAL_TOL_MAX, errs.max()
-    assert np.percentile(errs, 99) <= SPATIAL_TOL_P99, np.percentile(errs, 99)
-    assert np.median(errs) <= 1e-5
+    check_against_the_reference(independent=True)
 
 
 @pytest.mark.xfail(strict=True, reason="independent mode's cost: a lead set point between lead grid values is not "
