@@ -406,3 +406,127 @@ def test_robotiq_tendon(tmp_path):
     torques = {j["name"]: j["torque"] for f in d["fingers"] for j in f["joints"]}
     assert torques["right_driver_joint"] == pytest.approx(2.5) and torques["left_driver_joint"] == pytest.approx(2.5)
     assert len(d["shared_inputs"]) == 1
+
+
+# --- joint names of the DH tendon fingers (hand-file key joint_names) -------------------------------------------
+def _mj_finger_joints(m, leaf: str) -> list:
+    """MuJoCo's joint names on the body chain from the palm to body ``leaf``, read from the compiled model."""
+    names, b = [], m.body(leaf).id
+    while b > 0:
+        adr, n = m.body_jntadr[b], m.body_jntnum[b]
+        names = [m.joint(i).name for i in range(adr, adr + n)] + names
+        b = m.body_parentid[b]
+    return names
+
+
+def test_imported_tendon_fingers_keep_the_mjcf_joint_names(tmp_path):
+    """The DH tendon fingers' ``joint_names`` are MuJoCo's joint names of the finger (read with mujoco's own
+    parser), base to tip, and the general-chain form of the finger (the MJCF export's) carries them."""
+    from dataclasses import replace
+
+    from cagekit.spatial.chain import dh_as_chain
+
+    p = _xml(tmp_path)
+    hand = _import(p)
+    m = mujoco.MjModel.from_xml_path(str(p))
+    assert [f.coupling is not None for f in hand.fingers] == [True, True, True]  # all DH tendon fingers
+    for f in hand.fingers:
+        mj = _mj_finger_joints(m, f.name)
+        assert list(f.joint_names) == mj and len(mj) == f.n_joints
+        assert [j.name for j in dh_as_chain(replace(f, coupling=None)).joints] == mj
+    assert [list(f.joint_names) for f in hand.fingers] == [["f1p", "f1d"], ["f2p", "f2d"], ["f3s", "f3p", "f3d"]]
+
+
+def test_joint_names_round_trip_through_the_yaml(tmp_path, written):
+    """``cagekit import mjcf`` writes ``joint_names`` into the hand file and loading it keeps them; a hand file
+    without the key loads unnamed (None) and its model dict has no such key, as before."""
+    import yaml
+
+    from cagekit.cli.main import main
+    from cagekit.spatial.handfile import load_spatial_hand, spatial_hand_from_dict
+
+    out = tmp_path / "h.yaml"
+    p = _xml(tmp_path)
+    assert main(["import", "mjcf", str(p), "--out", str(out)]) == 0
+    text = yaml.safe_load(out.read_text())
+    m = mujoco.MjModel.from_xml_path(str(p))
+    back = load_spatial_hand(str(out))
+    for fd, f in zip(text["fingers"], back.fingers):
+        assert fd["joint_names"] == list(f.joint_names) == _mj_finger_joints(m, f.name)
+    again = spatial_hand_from_dict(yaml.safe_load(yaml.safe_dump(text)), source="<again>")
+    assert [f.joint_names for f in again.fingers] == [f.joint_names for f in back.fingers]
+    assert all(fa == fb for fa, fb in zip(again.fingers, back.fingers))
+    hand = written[0]
+    assert all(f.joint_names is None and "joint_names" not in f.to_dict() for f in hand.fingers)
+
+
+def test_spatial_finger_joint_names_field():
+    """``SpatialFinger.joint_names``: optional (default None), stored as a tuple, frozen, checked (one distinct
+    non-empty string per joint), part of the finger's equality."""
+    import dataclasses
+
+    from cagekit.spatial.model import DHJoint, SpatialFinger
+
+    js = (DHJoint.revolute(0.6), DHJoint.revolute(0.4))
+    f = SpatialFinger(js, joint_names=["p", "d"])
+    assert f.joint_names == ("p", "d") and SpatialFinger(js).joint_names is None
+    assert f != SpatialFinger(js) and f == SpatialFinger(js, joint_names=("p", "d"))
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        f.joint_names = ("a", "b")
+    for bad in (("p",), ("p", "p"), ("p", ""), ("p", 1)):
+        with pytest.raises(ValueError, match="joint_names must be 2 distinct non-empty strings"):
+            SpatialFinger(js, joint_names=bad)
+
+
+BAD_NAMES = [
+    (["f1p"], ": has 1 name\\(s\\) for the finger's 2 joint\\(s\\)"),
+    (["f1p", "f1d", "x"], ": has 3 name\\(s\\) for the finger's 2 joint\\(s\\)"),
+    (["f1p", "f1p"], ": repeats 'f1p': each joint needs a name of its own"),
+    (["f1p", 3], "\\[1\\]: must be a non-empty string \\(a joint name\\), got 3"),
+    (["", "f1d"], "\\[0\\]: must be a non-empty string"),
+    ("f1p f1d", ": must be a list of 2 distinct non-empty strings"),
+]
+
+
+@pytest.mark.parametrize("names, match", BAD_NAMES)
+def test_bad_joint_names_refused(names, match):
+    import yaml
+
+    from cagekit.spatial.handfile import spatial_hand_from_dict
+
+    d = yaml.safe_load(TENDON_YAML)
+    d["fingers"][0]["joint_names"] = names
+    with pytest.raises(UserError, match=f"^bad.yaml: fingers\\[0\\]\\.joint_names{match}") as e:
+        spatial_hand_from_dict(d, source="bad.yaml")
+    assert e.value.field.startswith("fingers[0].joint_names") and "distinct non-empty strings" in str(e.value)
+
+
+def test_bad_joint_names_cli_exits_2_one_line(tmp_path, capsys):
+    import yaml
+
+    from cagekit.cli.main import main
+
+    for k, (names, _) in enumerate(BAD_NAMES[:4]):
+        d = yaml.safe_load(TENDON_YAML)
+        d["fingers"][1]["joint_names"] = names
+        p = tmp_path / f"bad{k}.yaml"
+        p.write_text(yaml.safe_dump(d))
+        rc = main(["export", "mjcf", str(p), "--object", "cube:side=0.3", "--out", str(tmp_path / "h.xml")])
+        err = capsys.readouterr().err.strip().splitlines()
+        assert rc == 2 and len(err) == 1 and err[0].startswith("cagekit: error:"), err
+        assert "fingers[1].joint_names" in err[0]
+    assert not (tmp_path / "h.xml").exists()
+
+
+def test_joint_names_on_a_general_chain_finger_refused():
+    """A general-chain finger names its joints with each joint's ``name``; ``joint_names`` there is refused."""
+    from cagekit.spatial.handfile import spatial_hand_from_dict
+
+    chain = {"name": "c", "tip": [0, 0, 0.4], "joints": [
+        {"type": "R", "name": "c1", "frame": {"origin": [0, 0, 0]}, "axis": [0, 1, 0], "range": [0, 1]},
+        {"type": "R", "name": "c2", "frame": {"origin": [0, 0, 0.5]}, "axis": [0, 1, 0], "range": [0, 1]}]}
+    d = {"kind": "spatial", "palm": [0.4, 0.3], "fingers": [chain]}
+    assert [j.name for j in spatial_hand_from_dict(d).fingers[0].joints] == ["c1", "c2"]
+    chain["joint_names"] = ["a", "b"]
+    with pytest.raises(UserError, match="joint_names: applies to DH fingers; a general-chain finger .* 'name' key"):
+        spatial_hand_from_dict(d, source="c.yaml")

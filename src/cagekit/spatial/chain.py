@@ -352,7 +352,8 @@ def dh_as_chain(finger) -> ChainFinger:
 
     Joint i's frame is ``Tz(d) Tx(a) Rx(alpha)`` of the previous row then ``Rz(theta)`` of its own; its axis
     is z; its link is the DH polyline (0, 0, 0) -> (0, 0, d) -> (a, 0, d) (a P joint: the slider, then
-    (0, 0, 0) -> (a, 0, 0)).  The two give the same points to rounding.
+    (0, 0, 0) -> (a, 0, 0)).  The two give the same points to rounding.  The finger's ``joint_names`` (if any)
+    become the joints' ``name``.
     """
     from cagekit.spatial.model import rot_x, rot_z, transform
 
@@ -360,7 +361,8 @@ def dh_as_chain(finger) -> ChainFinger:
         raise ValueError("tendon-coupled fingers have no general-chain form")
     joints = []
     prev = np.eye(4)
-    for j in finger.joints:
+    names = getattr(finger, "joint_names", None) or ("",) * len(finger.joints)
+    for j, name in zip(finger.joints, names):
         frame = prev @ transform(rot_z(j.theta))
         if j.type == "R":
             pts = np.array([[0.0, 0.0, 0.0], [0.0, 0.0, j.d], [j.a, 0.0, j.d]])
@@ -369,6 +371,6 @@ def dh_as_chain(finger) -> ChainFinger:
             pts = np.array([[0.0, 0.0, 0.0], [j.a, 0.0, 0.0]])
             prev = transform(None, (j.a, 0.0, 0.0)) @ transform(rot_x(j.alpha))
         joints.append(ChainJoint(j.type, frame, (0.0, 0.0, 1.0), j.range, j.torque, j.transmission, pts, None,
-                                 j.type == "P", j.collide))
+                                 j.type == "P", j.collide, name))
     tip = joints[-1].points[-1]
     return ChainFinger(tuple(joints), tip, finger.base, finger.mirror, finger.link_radius, finger.name)

@@ -17,6 +17,7 @@ A spatial hand file, in the style of the planar ones::
         joints:
           - {type: R, a: 0.63, alpha: 0, d: 0, theta: 0, range: [0, pi], torque: 1.0}
           - {type: R, a: 0.37, range: [0, pi/2]}
+        joint_names: [rp, rd]     # optional: one distinct non-empty name per joint, base to tip
         coupling:                 # optional: the last two joints tendon-driven (cagekit.underactuated)
           pulley_radii: [0.10, 0.075]
           stiffness: [0.025, 0.025]

@@ -26,7 +26,8 @@ from cagekit.spatial.model import DHJoint, SpatialFinger, SpatialHand
 __all__ = ["spatial_hand_from_dict"]
 
 _HAND_KEYS = {"kind", "name", "description", "palm", "link_radius", "fingers", "source", "shared_inputs"}
-_FINGER_KEYS = {"name", "base", "mirror", "joints", "coupling", "link_radius", "tip"}  # tip: general chains
+_FINGER_KEYS = {"name", "base", "mirror", "joints", "coupling", "link_radius", "tip",  # tip: general chains
+                "joint_names"}  # joint_names: DH fingers (a general chain names each joint with its own 'name')
 _BASE_KEYS = {"origin", "x", "z"}
 _JOINT_KEYS = {"type", "a", "alpha", "d", "theta", "range", "torque", "transmission", "pinion_radius", "collide"}
 _OPS = {ast.Add: operator.add, ast.Sub: operator.sub, ast.Mult: operator.mul, ast.Div: operator.truediv}
@@ -111,6 +112,25 @@ def _joint(d: Any, idx: int, source: str, field: str) -> DHJoint:
     return DHJoint(jt, a, alpha, dd, theta, (lo, hi), torque, trans, flag(d, "collide", True, source, field))
 
 
+def _joint_names(v: Any, n: int, source: str, field: str) -> tuple[str, ...]:
+    """A DH finger's ``joint_names``: one distinct non-empty string per joint, base to tip."""
+    allowed = f"a list of {n} distinct non-empty strings, one name per joint, base to tip"
+    if not isinstance(v, list):
+        raise UserError(f"must be {allowed}, got {v!r}", source=source, field=field)
+    if len(v) != n:
+        raise UserError(f"has {len(v)} name(s) for the finger's {n} joint(s); allowed: {allowed}", source=source,
+                        field=field)
+    for k, x in enumerate(v):
+        if not isinstance(x, str) or not x.strip():
+            raise UserError(f"must be a non-empty string (a joint name), got {x!r}; allowed: {allowed}",
+                            source=source, field=f"{field}[{k}]")
+    dup = sorted({x for x in v if v.count(x) > 1})
+    if dup:
+        raise UserError(f"repeats {', '.join(map(repr, dup))}: each joint needs a name of its own; allowed: "
+                        f"{allowed}", source=source, field=field)
+    return tuple(v)
+
+
 def _positive(v: Any, source: str, field: str) -> float:
     return _number(v, source, field, positive=True)
 
@@ -183,6 +203,9 @@ def spatial_hand_from_dict(d: Any, source: str = "<dict>") -> SpatialHand:
         if not isinstance(js, list) or not js:
             raise UserError("must be a non-empty list of joints", source=source, field=f"{field}.joints")
         if is_chain_finger(fd):  # joints with frames and axes (cagekit.spatial.chainfile)
+            if "joint_names" in fd:
+                raise UserError("applies to DH fingers; a general-chain finger (joints with frame/axis) names each "
+                                "joint with the joint's own 'name' key", source=source, field=f"{field}.joint_names")
             fingers.append(chain_finger_from_dict(fd, i, radius, source, _number, _vec, _base))
             continue
         joints = tuple(_joint(jd, k, source, f"{field}.joints[{k}]") for k, jd in enumerate(js))
@@ -194,7 +217,10 @@ def spatial_hand_from_dict(d: Any, source: str = "<dict>") -> SpatialHand:
         mirror = flag(fd, "mirror", False, source, field)
         r = nonnegative(fd.get("link_radius", radius), _number, source, f"{field}.link_radius")
         coupling = _coupling(fd["coupling"], joints, source, f"{field}.coupling") if "coupling" in fd else None
-        fingers.append(SpatialFinger(joints, base, mirror, r, coupling, str(fd.get("name", f"finger {i + 1}"))))
+        names = (_joint_names(fd["joint_names"], len(joints), source, f"{field}.joint_names")
+                 if "joint_names" in fd else None)
+        fingers.append(SpatialFinger(joints, base, mirror, r, coupling, str(fd.get("name", f"finger {i + 1}")),
+                                     names))
     desc = d.get("description", "")
     shared = _shared_inputs(d.get("shared_inputs", []), fingers, source)
     return SpatialHand(name, tuple(fingers), palm, str(desc).strip(), source, shared)

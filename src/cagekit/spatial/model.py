@@ -138,6 +138,11 @@ class SpatialFinger(ChainArrays):
     coupling : Coupling, optional
         Tendon driving the last two (revolute) joints; see the module docstring.
     name : str
+    joint_names : tuple of str, optional
+        The joints' names, base to tip (hand-file key ``joint_names``; e.g. an imported model's joints), one
+        per joint, distinct and non-empty; None: unnamed.  A general-chain finger keeps its joints' names on
+        its joints (:attr:`cagekit.spatial.chain.ChainJoint.name`); :func:`cagekit.spatial.chain.dh_as_chain`
+        carries these there.
     """
 
     joints: tuple[DHJoint, ...]
@@ -146,6 +151,7 @@ class SpatialFinger(ChainArrays):
     link_radius: float = 0.0
     coupling: Coupling | None = None
     name: str = ""
+    joint_names: tuple[str, ...] | None = None
 
     def __post_init__(self):
         B = np.asarray(self.base, dtype=float)
@@ -153,6 +159,13 @@ class SpatialFinger(ChainArrays):
                 or np.linalg.det(B[:3, :3]) < 0:
             raise ValueError("base must be a rigid 4x4 transform (a proper rotation; use mirror for mirror images)")
         object.__setattr__(self, "base", B)
+        if self.joint_names is not None:
+            names = tuple(self.joint_names)
+            if len(names) != len(self.joints) or not all(isinstance(n, str) and n for n in names) \
+                    or len(set(names)) != len(names):
+                raise ValueError(f"joint_names must be {len(self.joints)} distinct non-empty strings (one per joint), "
+                                 f"got {list(names)!r}")
+            object.__setattr__(self, "joint_names", names)
         if self.coupling is not None:
             if len(self.joints) < 2 or any(j.type != "R" for j in self.joints[-2:]):
                 raise ValueError("a coupled finger's last two joints (proximal, distal) must be revolute")
@@ -232,6 +245,8 @@ class SpatialFinger(ChainArrays):
                         **({} if j.collide else {"collide": False})}
                        for j in self.joints],
         }
+        if self.joint_names is not None:
+            d["joint_names"] = list(self.joint_names)
         if self.coupling is not None:
             d["coupling"] = self.coupling.to_dict()
         return d

@@ -156,7 +156,7 @@ def dh_finger(fd: dict, pr: dict, length: float, src: str) -> dict:
     straight capsules anchor to anchor, the DH links polylines d along the axis then a across, so the form is
     exact only when every anchor lies on the common normal and every link has d = 0 or a = 0 (within
     :data:`DH_TOL` finger lengths); otherwise the finger is refused.  Links of different radii get the
-    largest (a warning)."""
+    largest (a warning).  The joints keep their names (the finger's ``joint_names``)."""
     js = fd["joints"]
     tol = DH_TOL * length
     B = np.eye(4)
@@ -219,4 +219,5 @@ def dh_finger(fd: dict, pr: dict, length: float, src: str) -> dict:
         _warn(f"finger {fd['name']!r} (tendon {pr['name']}): cagekit's tendon fingers have one link radius; its "
               f"links' radii {', '.join(f'{r:.4g}' for r in rs)} become the largest, {max(rs):.4g}", src)
     return {"name": fd["name"], "base": {"origin": P[0].tolist(), "x": x0.tolist(), "z": Z[0].tolist()},
-            "link_radius": max(rs), "joints": rows, "coupling": pr["coupling"]}
+            "link_radius": max(rs), "joints": rows, "joint_names": [jd["name"] for jd in js],
+            "coupling": pr["coupling"]}

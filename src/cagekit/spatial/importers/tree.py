@@ -35,7 +35,7 @@ joined by joints (URDF form: the child link frame is ``parent link frame @ origi
       rule 8 keeps torques).  The finger is written in DH form (:func:`dh_finger`: cagekit's tendon fingers
       are DH chains), exact when every joint anchor lies on the common normal of its axis and the previous
       one and every link is straight (within :data:`DH_TOL` finger lengths); its links get one radius, the
-      largest (a warning when they differ).
+      largest (a warning when they differ); its joints keep their names (``joint_names``).
 
    Refused, with the tendon and its joints named: a tendon spanning fingers (other than one shared input),
    over more than two joints, over joints other than a finger's last two, with coefficients of opposite
