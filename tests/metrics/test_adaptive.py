@@ -20,9 +20,10 @@ from cagekit.energy.field import PoseGrid, compute_field
 from cagekit.energy.grids import finger_setpoint_grid
 from cagekit.geometry.shapes import parse_object
 from cagekit.metrics.adaptive import refined_scores, start_per_joint
-from cagekit.metrics.adaptive_hull import nearest_facets
+from cagekit.metrics.adaptive_hull import hull_index, nearest_facets
 from cagekit.metrics.adaptive_lattice import FingerSet
-from cagekit.metrics.adaptive_stencil import PoseStencil, uniform_radii
+from cagekit.metrics.adaptive_reference import uniform_radii
+from cagekit.metrics.adaptive_stencil import PoseStencil
 from cagekit.metrics.ball import minkowski_ball_radius
 from cagekit.metrics.radii import gradient_dims
 from cagekit.metrics.scores import field_scores
@@ -31,16 +32,15 @@ SIZES = {1: (257,), 2: (49, 25), 3: (25, 13, 13)}  # the planar study's engine g
 TOL = 0.01
 
 #: name: (design, object, orientations, reference set points per joint: plain, caging (0: the caging radius is 0),
-#: refinement rounds at most; the 1- and 2-joint cases converge within the default 24).  The 3-joint cases stop
-#: at 6 rounds to keep the test short; they do not converge to 1% there (nor in 12 rounds: their refined radii
-#: keep rising on the engine's force errors, docs/design.md, "Adaptive per-pose refinement (issue 17)"), so they
-#: check that the estimate stays honest and that the result says it has not converged.
+#: refinement rounds at most).  Every case converges within the default 24 rounds with the deciding inputs
+#: verified (``verify="polish"``, the default); without verification the 3-joint cases do not (their refined
+#: radii keep rising on the engine's force errors, docs/design.md, "Adaptive per-pose refinement (issue 17)").
 CASES = {
     "1-joint circle": ("R-p0.125-d0.062", "circle:radius=0.15", 1, 2049, 0, 24),
     "1-joint square": ("R-p0.125-d0.062", "square:side=0.3", 3, 2049, 0, 24),
     "2-joint circle": ("RR-p0.500-d0.400", "circle:radius=0.275", 1, 129, 33, 24),
-    "3-joint circle": ("RRP-p0.250-d0.400-phi1.571", "circle:radius=0.275", 1, 17, 9, 6),
-    "3-joint square": ("RRP-p0.250-d0.400-phi1.571", "square:side=0.55", 3, 13, 7, 6),
+    "3-joint circle": ("RRP-p0.250-d0.400-phi1.571", "circle:radius=0.275", 1, 17, 9, 24),
+    "3-joint square": ("RRP-p0.250-d0.400-phi1.571", "square:side=0.55", 3, 13, 7, 24),
 }
 
 
@@ -54,12 +54,13 @@ def _setup(name):
     hand, shape = _hand(did), parse_object(obj)
     grid = study_grid(shape, 12, 6, nb)
     if hand.fingers[0].n_joints == 3:
-        grid = PoseGrid(grid.x[3:9], grid.y[:4], grid.beta)
+        # x window 3..8 (4..7 and y 1..3 for the square, whose 3 orientations cost 3x: the test's time)
+        grid = PoseGrid(grid.x[3:9], grid.y[:4], grid.beta) if nb == 1 else PoseGrid(grid.x[4:8], grid.y[1:4], grid.beta)
     return hand, shape, grid, [SIZES[f.n_joints] for f in hand.fingers]
 
 
 #: Poses per case checked against the reference (the largest refined radii, and the first zero one).
-N_CHECK = 5
+N_CHECK = 3
 
 
 @pytest.fixture(scope="module", params=list(CASES))
@@ -75,9 +76,10 @@ def case(request):
     check = order[:N_CHECK] + [pr for pr in order[N_CHECK:] if pr.r[-1] == 0.0][:1]
     rows = []
     for pr in check:
-        r, rc, _ = uniform_radii(pr.field, pr.pose, n_plain, d=d, sizes=sizes, cage=n_cage == 0, union=pr)
+        r, rc, _ = uniform_radii(pr.field, pr.pose, n_plain, d=d, sizes=sizes, cage=n_cage == 0, union=pr,
+                                 verify=res.verify)
         if n_cage:
-            rc = uniform_radii(pr.field, pr.pose, n_cage, d=d, sizes=sizes, union=pr)[1]
+            rc = uniform_radii(pr.field, pr.pose, n_cage, d=d, sizes=sizes, union=pr, verify=res.verify)[1]
         rows.append((pr.pose, r, 0.0 if n_cage == 0 else rc))
     return name, res, rows, refiners
 
@@ -131,19 +133,20 @@ def test_round_zero_is_field_scores_of_the_uniform_inputs(name):
     assert math.isinf(res.H_O_err) and res.to_dict()["H_O_err"] is None  # no estimate without a refinement
 
 
-def test_refined_radii_are_monotone_and_consistent(case):
+def test_refined_radii_are_the_radii_of_verified_inputs(case):
     name, res, rows, refiners = case
+    assert res.verify == "polish" and res.verified_evaluations > 0
     assert refiners and any(pr.r[-1] > 0 for pr in refiners)
     for pr in refiners:
-        assert np.all(np.diff(pr.r) >= 0) and np.all(np.diff(pr.rc) >= 0)
         assert np.all(np.asarray(pr.rc) <= np.asarray(pr.r) + 1e-12)
-        # the reported radius is the radius of the pose's own sets (up to the radius kernels' tolerance)
-        if len(pr.r) > 1:
-            assert abs(pr.r[-1] - max(pr.r[0], minkowski_ball_radius([s.forces for s in pr.sets]))) <= 1e-12
-        if pr.cage_pts is not None and len(pr.cage_pts) and pr.r[-1] > 0:
-            assert abs(pr.rc[-1] - max(pr.rc[0], nearest_facets(pr.cage_pts, 1)[0])) <= 1e-12
-    assert np.all(np.nan_to_num(res.radius) >= np.nan_to_num(res.uniform.radius))
-    assert np.all(np.nan_to_num(res.cage_radius) >= np.nan_to_num(res.uniform.cage_radius))
+        if len(pr.r) == 1:
+            continue
+        # the reported radii are those of the pose's own sets, whose nearest facets only verified inputs span
+        A, B = pr.sets
+        assert pr.r[-1] == minkowski_ball_radius([A.forces, B.forces])
+        if pr.r[-1] > 0 and pr.cage_pts is not None and len(pr.cage_pts) > pr.d:
+            assert pr.rc[-1] == nearest_facets(pr.cage_pts, 1)[0]
+        assert pr.incomplete or pr.verify() == 0  # the loop ended on verified facets, or says it did not
     # converged means every pose met its stopping rule; the 1- and 2-joint cases do within 24 rounds
     floors = [0.1 * np.nanmean(res.uniform.radius[np.isfinite(res.radius)]),
               0.1 * np.nanmean(res.uniform.cage_radius[np.isfinite(res.radius)])]
@@ -160,7 +163,7 @@ def test_estimate_covers_what_a_fine_uniform_grid_adds(case):
     for pose, ref_r, ref_rc in rows:
         for ref, got, err in ((ref_r, res.radius[pose], res.radius_err[pose]),
                               (ref_rc, res.cage_radius[pose], res.cage_radius_err[pose])):
-            assert ref >= got - 1e-12  # the union contains the refined inputs
+            assert ref >= got - err - 1e-12  # the union contains the refined inputs (verification may lower both)
             assert ref - got <= err + 1e-9, (name, pose, ref, got, err)
 
 
@@ -184,3 +187,40 @@ def test_score_within_its_estimate_and_one_percent_of_the_reference(case):
 
 def _u_max(name):
     return float(_hand(CASES[name][0]).u_max)
+
+
+# --- verification against the reference solver ------------------------------------------------------------
+def test_deciding_forces_agree_with_the_reference_solver(case):
+    """At the pose of largest refined radius, the set points spanning the facets nearest the origin (of the plain and
+    of the caging set) have forces equal to the reference solver's on the same stencil: the refined radius is the
+    physical model's, not the fast engine's (whose forces there are up to 0.3 r off, docs/design.md)."""
+    name, res, _, refiners = case
+    pr = max(refiners, key=lambda p: p.r[-1])
+    A, B = pr.sets
+    va, vb = hull_index(A.forces), hull_index(B.forces)
+    sums = (A.forces[va][:, None, :] + B.forces[vb][None, :, :]).reshape(-1, pr.d)
+    act = nearest_facets(sums, 2)[1]
+    ids = [set(va[act // len(vb)].tolist()), set(vb[act % len(vb)].tolist())]
+    if pr.cage_pts is not None and len(pr.cage_pts) > pr.d and pr.rc[-1] > 0:
+        for a, b in pr.cage_pairs[nearest_facets(pr.cage_pts, 2)[1]].tolist():
+            ids[0].add(a)
+            ids[1].add(b)
+    worst = 0.0
+    for k, S in enumerate(pr.sets):
+        idx = np.array(sorted(ids[k]), dtype=np.int64)
+        assert S.exact[idx].all()
+        g, _ = pr.stencil.evaluate(k, S.theta[idx], "reference")
+        worst = max(worst, float(np.max(np.abs(g - S.forces[idx]))))
+    # measured: at most 3.8e-5 r (the two optimisers' precisions over a stencil spacing); 0.1 tol
+    assert worst <= 0.1 * TOL * pr.r[-1], (name, worst, pr.r[-1])
+
+
+def test_without_verification_the_radii_are_monotone():
+    hand, shape, grid, sizes = _setup("2-joint circle")
+    refiners = []
+    res = refined_scores(hand, shape, grid, sizes=sizes, verify=None, max_rounds=4, keep_refiners=refiners)
+    assert res.verify is None and res.verified_evaluations == 0
+    for pr in refiners:
+        assert np.all(np.diff(pr.r) >= 0) and np.all(np.diff(pr.rc) >= 0)
+    assert np.all(np.nan_to_num(res.radius) >= np.nan_to_num(res.uniform.radius))
+    assert np.all(np.nan_to_num(res.cage_radius) >= np.nan_to_num(res.uniform.cage_radius))

@@ -84,6 +84,19 @@ def config_gap(alpha, types, lengths, angles, base_r, sign, discs, verts, starts
 
 
 @nb.njit(cache=True)
+def path_gap_ok(a, b, t, tol, types, lengths, angles, base_r, sign, discs, verts, starts, px, py, c, s):
+    """True when every configuration a + (b - a) * t_i (t (m,)) has :func:`config_gap` >= -tol (the reference's
+    straight-motion test, compiled)."""
+    q = np.empty(a.shape[0])
+    for i in range(t.shape[0]):
+        for j in range(a.shape[0]):
+            q[j] = a[j] + (b[j] - a[j]) * t[i]
+        if config_gap(q, types, lengths, angles, base_r, sign, discs, verts, starts, px, py, c, s) < -tol:
+            return False
+    return True
+
+
+@nb.njit(cache=True)
 def link_gaps(alpha, types, lengths, angles, base_r, sign, discs, verts, starts, px, py, c, s, out):
     """Per-link signed gaps of configuration ``alpha``; out (n,)."""
     x, y, psi, palm = base_r[0], base_r[1], 0.0, True

@@ -23,7 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from cagekit.constants import TOL_CONTACT
-from cagekit.energy.cspace import chain_levers, config_gap, link_gaps
+from cagekit.energy.cspace import chain_levers, config_gap, link_gaps, path_gap_ok
 from cagekit.energy.refprogram import (FingerSolution, GapProblem, coarse_axes_through, coarse_sizes,  # noqa: F401
                                        grid_component, solve_box_program, spread_seeds)
 from cagekit.geometry.distance import shape_min_y
@@ -71,6 +71,21 @@ class _Problem(GapProblem):
     def gaps(self, a) -> np.ndarray:
         link_gaps(np.asarray(a, dtype=float), *self.k, *self.s, self.px, self.py, self.c, self.sn, self._buf)
         return self._buf.copy()
+
+    def path_free(self, a, b, n: int = 64) -> bool:
+        """:meth:`GapProblem.path_free` (the same points and test), compiled."""
+        a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+        return bool(path_gap_ok(a, b, _path_steps(n), TOL_CONTACT, *self.k, *self.s, self.px, self.py, self.c,
+                                self.sn))
+
+
+_STEPS: dict = {}
+
+
+def _path_steps(n: int) -> np.ndarray:
+    if n not in _STEPS:
+        _STEPS[n] = np.linspace(0.0, 1.0, n)
+    return _STEPS[n]
 
 
 def coarse_axes(finger: Finger, theta: np.ndarray) -> list[np.ndarray]:

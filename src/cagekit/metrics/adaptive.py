@@ -12,7 +12,8 @@ at a pose is decided by few inputs, those on the hull facets nearest the origin,
    docstring lists the rules): refine around the set points and caging pairs on the facets nearest the
    origin (:data:`FACETS`) and the best supporters along their normals, explore the whole range with a
    few Sobol' points, evaluate the new set points on the pose's finite-difference stencil only (each force
-   is the field's own gradient), recompute both radii.  Sets only grow: both radii are non-decreasing.
+   is the field's own gradient), verify the inputs that decide the radii (``verify``, below), recompute both
+   radii.  Sets only grow; without verification both radii are non-decreasing.
 3. A pose stops when both its error estimates are within the tolerance, or after ``max_rounds``.
 
 **Error estimate and stopping rule.**  After round k (k >= ``min_rounds`` = :data:`WINDOW` = 3) a pose's
@@ -27,6 +28,16 @@ for ever (such a pose may keep an error of tol * floor * mean_0).  The score's e
 per-pose errors over the score's normalisation (``H_O_err = sum_q err_cage(q) / (U_max Q)``).  The
 estimate cannot see an input region the search never samples, and the search maximises forces, so it
 also finds the engine's errors that raise a force: docs/design.md states both as measured.
+
+**Verification.**  The fast engine's energies near contact are up to ~0.3% of U_max too high, and a
+difference of such errors over a stencil step is a force error of up to ~0.3 r; a search for the largest
+forces finds exactly those.  So each round the inputs that decide a pose's radii are re-evaluated with
+``verify`` (default ``"polish"``: :mod:`cagekit.energy.polish`, the engine's answers polished by a local solve
+of the reference program, 2.9e-9 U_max from the reference solver on test_fast's sample) until only verified
+inputs decide them (:meth:`~cagekit.metrics.adaptive_pose.PoseRefiner.verify`,
+:mod:`cagekit.metrics.adaptive_verify`).  Verified radii may fall from round to round, so the changes of the
+estimate are taken either way; a verification stopped at its cap adds 2 x the largest force change it saw to
+the pose's estimate.  ``verify=None`` keeps the engine's forces (docs/design.md measures both).
 
 **Poses.**  The valid poses are those of the round-0 field.  A pose that only a finer grid makes valid (a
 finger first reaches the object with an input between the coarse ones) is not added: measured, such poses
@@ -81,14 +92,24 @@ def start_per_joint(per_joint, hand) -> list[int]:
     return out
 
 
+def _check_verify(verify):
+    from cagekit.errors import UserError
+
+    if verify not in (None, "polish", "reference"):
+        raise UserError(f"verify must be None, 'polish' or 'reference', got {verify!r}", source="verify")
+    return verify
+
+
 def _changes(h, window: int) -> float:
-    d = np.diff(np.asarray(h, dtype=float)[-(window + 1):])
-    return float(max(0.0, d.max())) if len(d) else float("inf")
+    """The largest change, either way, over the last ``window`` rounds (radii fall when verification lowers a
+    deciding force)."""
+    d = np.abs(np.diff(np.asarray(h, dtype=float)[-(window + 1):]))
+    return float(d.max()) if len(d) else float("inf")
 
 
 def refine_pose(field, pose, forces, points, r0: float, rc0: float, opts: dict) -> PoseRefiner:
     """The per-pose state of the refinement at ``pose`` of the round-0 ``field`` (for :func:`refined_scores` and
-    checks: :func:`cagekit.metrics.adaptive_pose.uniform_radii` takes it as ``union``)."""
+    checks: :func:`cagekit.metrics.adaptive_reference.uniform_radii` takes it as ``union``)."""
     return PoseRefiner(field, pose, forces, points, r0, rc0, opts)
 
 
@@ -96,6 +117,7 @@ def refined_scores(hand, shape, grid=None, *, tol: float = 0.01, per_joint=None,
                    containment: bool = False, normalisation: str = "workspace", max_rounds: int = 24,
                    min_rounds: int = WINDOW, floor: float = 0.1, facets: int | None = None, top: int = 3,
                    cross: int = 8, explore: int = 32, max_level: int = 16, chunk: int = 128,
+                   verify: str | None = "polish", verify_facets: int | None = None,
                    keep_setpoints: bool = False, keep_refiners: list | None = None,
                    progress: Callable[[int, int], None] | None = None) -> AdaptiveScores:
     """H_O, the mean radii and the per-pose radii of ``hand`` and ``shape`` refined to ``tol``, with error estimates.
@@ -128,6 +150,15 @@ def refined_scores(hand, shape, grid=None, *, tol: float = 0.01, per_joint=None,
     explore : int
         Set points per finger and round spread over the whole range (a scrambled Sobol' sequence), besides the
         refinement around the deciding inputs: the search's global part (a power of 2).
+    verify : {None, "polish", "reference"}
+        Re-evaluate the inputs that decide the radii (the vertices of the nearest facets) with a continuous
+        solver each round until the nearest facets are spanned by verified inputs only
+        (:meth:`~cagekit.metrics.adaptive_pose.PoseRefiner.verify`): ``"polish"`` (the engine's answers
+        polished by a local solve of the reference program, :mod:`cagekit.energy.polish`) or ``"reference"``
+        (the reference solver).  None: the engine's forces throughout (radii then non-decreasing).
+    verify_facets : int, optional
+        Nearest facets verified per iteration (default
+        :data:`~cagekit.metrics.adaptive_pose.VERIFY_FACETS`).
     max_level : int
         Finest lattice level (spacing h0 / 2**max_level) a set point is refined to.
     chunk : int
@@ -136,7 +167,7 @@ def refined_scores(hand, shape, grid=None, *, tol: float = 0.01, per_joint=None,
         Keep each refined pose's set points in :attr:`AdaptiveScores.setpoints`.
     keep_refiners : list, optional
         If given, each refined pose's :class:`~cagekit.metrics.adaptive_pose.PoseRefiner` is appended to it
-        (for checks: :func:`~cagekit.metrics.adaptive_pose.uniform_radii` takes one as ``union``).
+        (for checks: :func:`~cagekit.metrics.adaptive_reference.uniform_radii` takes one as ``union``).
     progress : callable(done, total), optional
         Called after each round of each chunk with the poses finished and the poses to refine.
     """
@@ -163,7 +194,10 @@ def refined_scores(hand, shape, grid=None, *, tol: float = 0.01, per_joint=None,
     d = gradient_dims(shape, grid)
     opts = {"per_joint": pj, "sizes": sizes, "containment": bool(containment),
             "facets": int(FACETS[d] if facets is None else facets), "band": 0.0, "max_level": int(max_level),
-            "top": int(top), "cross": int(cross), "explore": int(explore), "travel": True, "rows": True}
+            "top": int(top), "cross": int(cross), "explore": int(explore), "travel": True, "rows": True,
+            "verify": _check_verify(verify), "verify_band": float(tol)}
+    if verify_facets is not None:
+        opts["verify_facets"] = int(verify_facets)
     idx = valid_pose_indices(fld)
     partner = mirror_partner(fld)
     todo = idx if partner is None else idx[idx <= partner[idx]]
@@ -174,7 +208,7 @@ def refined_scores(hand, shape, grid=None, *, tol: float = 0.01, per_joint=None,
            "rounds": np.zeros(n, dtype=np.int64), "bad": np.zeros(n, dtype=bool),
            "counts": np.tile(np.array([len(sp) for sp in sps], dtype=np.int64), (n, 1))}
     acc["er"][idx] = acc["erc"][idx] = np.inf if max_rounds < min_rounds else 0.0
-    stats = {"ev": 0, "pairs": 0, "kept": {}, "done": 0}
+    stats = {"ev": 0, "pairs": 0, "kept": {}, "done": 0, "exact": 0, "verify": opts["verify"]}
     step = max(1, int(chunk))
     for c0 in range(0, len(todo), step):
         part = todo[c0:c0 + step]
@@ -185,6 +219,7 @@ def refined_scores(hand, shape, grid=None, *, tol: float = 0.01, per_joint=None,
         for pr, q in zip(prs, part):
             stats["ev"] += pr.evaluated
             stats["pairs"] += pr.pairs_evaluated
+            stats["exact"] += pr.stencil.exact_evaluated
             if keep_setpoints:
                 stats["kept"][pr.pose] = tuple(s.theta.copy() for s in pr.sets)
             if keep_refiners is not None:
@@ -211,13 +246,13 @@ def _refine_chunk(prs, part, acc, tol, floors, max_rounds, min_rounds, stats, to
             prs[j].refine()
         for key in rates:
             after = sum(getattr(prs[j], key)[-1] for j in live)
-            rates[key].append((after - before[key]) / after if after > 0 else 0.0)
+            rates[key].append(abs(after - before[key]) / after if after > 0 else 0.0)
         pooled = {key: (max(v[-WINDOW:]) if len(v) >= min_rounds else np.inf) for key, v in rates.items()}
         still = []
         for j in live:
             pr, q = prs[j], part[j]
             e = [GROWTH * max(_changes(h, WINDOW) if len(h) > min_rounds else np.inf, pooled[key] * h[-1])
-                 for key, h in (("r", pr.r), ("rc", pr.rc))]
+                 + (pr.residual if h[-1] > 0.0 else 0.0) for key, h in (("r", pr.r), ("rc", pr.rc))]
             acc["r"][q], acc["rc"][q], acc["er"][q], acc["erc"][q] = pr.r[-1], pr.rc[-1], e[0], e[1]
             acc["rounds"][q], acc["counts"][q] = k, pr.setpoint_counts()
             ok = e[0] <= tol * max(pr.r[-1], floors[0]) and e[1] <= tol * max(pr.rc[-1], floors[1])
@@ -252,4 +287,5 @@ def _assemble(base, fld, acc, stats, tol, pj, d, normalisation, containment, sec
         setpoints=stats["kept"], converged=not acc["bad"][idx].any(), n_unconverged=int(acc["bad"][idx].sum()),
         tol=float(tol), per_joint=tuple(pj), dims=d, Q_valid=base.Q_valid, Q_workspace=base.Q_workspace,
         normalisation=normalisation, containment=bool(containment), engine_evaluations=int(stats["ev"]),
-        pairs_evaluated=int(stats["pairs"]), seconds=seconds)
+        pairs_evaluated=int(stats["pairs"]), verify=stats["verify"], verified_evaluations=int(stats["exact"]),
+        seconds=seconds)

@@ -63,6 +63,7 @@ class FingerSet:
         self.level = np.zeros(len(m0), dtype=np.int64)
         self.forces = np.ascontiguousarray(forces0, dtype=float)
         self.points = np.ascontiguousarray(points0, dtype=float)
+        self.exact = np.zeros(len(m0), dtype=bool)  # forces polished or from the reference (verified)
 
     def __len__(self) -> int:
         return len(self.m)
@@ -99,6 +100,14 @@ class FingerSet:
         self.level = np.concatenate([self.level, np.asarray(levels, dtype=np.int64)])
         self.forces = np.ascontiguousarray(np.vstack([self.forces, forces]))
         self.points = np.ascontiguousarray(np.concatenate([self.points, points], axis=0))
+        self.exact = np.concatenate([self.exact, np.zeros(len(ms), dtype=bool)])
+
+    def replace(self, idx: np.ndarray, forces: np.ndarray, points: np.ndarray) -> None:
+        """Set the forces and points of set points ``idx`` to verified values (marked :attr:`exact`)."""
+        idx = np.asarray(idx, dtype=np.int64)
+        self.forces[idx] = forces
+        self.points[idx] = points
+        self.exact[idx] = True
 
     def index(self, ms: np.ndarray) -> np.ndarray:
         """Row numbers of the (existing) set points ``ms`` (k, n)."""

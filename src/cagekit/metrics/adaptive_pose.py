@@ -20,7 +20,11 @@ The forces of new set points are the field's own finite differences, from the en
   fingers' whole lists.  Of the pairs evaluated only the hull vertices of the cage-scaled set are kept (a
   point inside the hull can never become a vertex as the set grows).
 
-Both sets only grow, so both radii are non-decreasing from round to round.
+* Verification (``opts["verify"]``, :meth:`PoseRefiner.verify`): the inputs that decide either radius are
+  re-evaluated with a continuous solver until only verified inputs decide it.
+
+Both sets only grow, so without verification both radii are non-decreasing from round to round; a
+verification lowers (or raises) the forces it corrects, and the radii with them.
 """
 
 from __future__ import annotations
@@ -31,6 +35,7 @@ from cagekit.constants import TOL_CONTACT
 from cagekit.metrics.adaptive_hull import hull_index, nearest_facets
 from cagekit.metrics.adaptive_lattice import LMAX, FingerSet
 from cagekit.metrics.adaptive_stencil import PoseStencil
+from cagekit.metrics.adaptive_verify import cage_deciding, plain_deciding
 from cagekit.metrics.ball import minkowski_ball_radius
 
 __all__ = ["PoseRefiner"]
@@ -39,6 +44,12 @@ _PAIR = np.int64(1) << 32  # pair key a * _PAIR + b
 
 #: Lattice level of the exploration points (spacing h0 / 2**EXPLORE_LEVEL).
 EXPLORE_LEVEL = 6
+
+#: Verification (``opts["verify"]``): nearest facets whose inputs are verified per iteration, iterations per round.
+VERIFY_FACETS = 4
+VERIFY_ITERATIONS = 24
+#: ... and the band below each facet's support, relative to the radius, within which inputs are verified.
+VERIFY_BAND = 0.01
 
 
 class PoseRefiner:
@@ -79,6 +90,9 @@ class PoseRefiner:
         self._cage_next = None  # pairs to refine next round besides the hull's (the best new ones)
         self._sobol: dict = {}
         self.pairs_evaluated = 0
+        self.verified = 0  # set points re-evaluated by the verify solver
+        self.drop = 0.0  # the largest force change a verification made at the pose (the facet band)
+        self.incomplete = False  # the last verification stopped at its cap with deciding inputs unverified
 
     @property
     def evaluated(self) -> int:
@@ -161,7 +175,7 @@ class PoseRefiner:
         Pairs already kept are not evaluated again; a pair evaluated before and dropped (inside the hull) may
         be, and is dropped again (no list of every pair ever evaluated is held).
         """
-        pairs = np.unique(pairs, axis=0)
+        pairs = _unique_pairs(pairs)
         if self.cage_pairs is not None and len(self.cage_pairs):
             keys = pairs[:, 0] * _PAIR + pairs[:, 1]
             kept = self.cage_pairs[:, 0] * _PAIR + self.cage_pairs[:, 1]
@@ -206,7 +220,7 @@ class PoseRefiner:
         self._cage_normals = normals
         out = self.cage_pairs[act]
         if self._cage_next is not None and len(self._cage_next):
-            out = np.unique(np.vstack([out, self._cage_next]), axis=0)
+            out = _unique_pairs(np.vstack([out, self._cage_next]))
         self._cage_next = None
         return out
 
@@ -238,7 +252,8 @@ class PoseRefiner:
         """One round: refine around the deciding inputs of r (``plain``) and r_cage (``cage``), recompute both.
 
         The caging radius is refined only where r > 0 (r_cage <= r, since every cage strength is at most 1).
-        Returns the new (r, r_cage), each at least its previous value.
+        Returns the new (r, r_cage): without verification each at least its previous value; with it the radii of
+        the verified sets.
         """
         act = [np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64)]
         if plain:
@@ -264,17 +279,90 @@ class PoseRefiner:
                     new.append(np.stack([np.full(len(allB), a), allB], axis=1))
                     new.append(np.stack([allA, np.full(len(allA), b)], axis=1))
             new.append(self._cross_pairs())
-            self._cage_add(np.unique(np.vstack(new), axis=0))
+            self._cage_add(_unique_pairs(np.vstack(new)))
         if r > 0.0 and self.cage_pairs is None:
             self._cage_start()
-        rc = max(self.rc[-1], self.cage_radius()) if r > 0.0 else 0.0
+        if self.opts.get("verify"):
+            self.verify(cage=r > 0.0)
+            r = self.plain_radius()
+            rc = self.cage_radius() if r > 0.0 else 0.0
+        else:
+            rc = max(self.rc[-1], self.cage_radius()) if r > 0.0 else 0.0
         self.r.append(r)
         self.rc.append(rc)
         return r, rc
 
+    # --- verification ------------------------------------------------------------------------
+    def verify(self, cage: bool = True, iterations: int = VERIFY_ITERATIONS) -> int:
+        """Re-evaluate the inputs that decide the radii with the ``verify`` solver until they are all verified.
+
+        Each iteration takes the inputs that decide the plain radius and, with ``cage``, the caging radius
+        (:mod:`cagekit.metrics.adaptive_verify`: the supporters of the ``verify_facets`` nearest facets and of
+        those within 2 x :attr:`drop` of the nearest, ``drop`` the largest force change a verification has
+        made at this pose, within ``verify_band`` x the radius).
+        Each such set point not yet verified is re-evaluated with ``opts["verify"]`` (``"polish"`` or
+        ``"reference"``, :meth:`PoseStencil.evaluate`) and marked exact; the caging set is then rebuilt
+        (:meth:`_cage_rebuild`).  It stops when no input within the bands is unverified, or after
+        ``iterations`` (then :attr:`incomplete` is set, and :attr:`residual`, 2 x :attr:`drop`, enters the pose's
+        error estimate: unverified inputs may still hold a facet that far out).  A radius of 0 is not verified (its facets say nothing about which inputs decide it).
+        Returns the set points re-evaluated.
+        """
+        solver = self.opts.get("verify")
+        nf = int(self.opts.get("verify_facets", VERIFY_FACETS))
+        rel = float(self.opts.get("verify_band", VERIFY_BAND))
+        done = 0
+        self.incomplete = False
+        for it in range(int(iterations) + 1):
+            need = plain_deciding([s.forces for s in self.sets], nf, self.drop, rel)
+            if cage and self.cage_pts is not None:
+                more = cage_deciding(self.cage_pairs, self.cage_pts, [len(s) for s in self.sets], nf, self.drop, rel)
+                need = [a | b for a, b in zip(need, more)]
+            need = [np.flatnonzero(n & ~S.exact) for n, S in zip(need, self.sets)]
+            if not any(len(n) for n in need):
+                break
+            if it == iterations:  # inputs that decide a radius are left unverified: the estimate says so
+                self.incomplete = True
+                break
+            for k, S in enumerate(self.sets):
+                if len(need[k]):
+                    g, p = self.stencil.evaluate(k, S.theta[need[k]], solver)
+                    self.drop = max(self.drop, float(np.max(np.linalg.norm(S.forces[need[k]] - g, axis=1))))
+                    S.replace(need[k], g, p)
+                    done += len(need[k])
+            if self.cage_pairs is not None:
+                self._cage_rebuild(need)
+        self.verified += done
+        return done
+
+    @property
+    def residual(self) -> float:
+        """2 x :attr:`drop` when the last verification stopped at its iteration cap (:attr:`incomplete`), else 0."""
+        return 2.0 * self.drop if self.incomplete else 0.0
+
+    def _cage_rebuild(self, changed) -> None:
+        """The caging set again after forces changed: every uniform pair, the kept pairs and the rows of the
+        changed set points (each paired with every set point of the other finger), all re-evaluated (a point
+        dropped inside the hull may be a vertex once a vertex's force is lowered)."""
+        A, B = self.sets
+        sa, sb = (len(sp) for sp in self.field.finger_setpoints)
+        ia, ib = np.meshgrid(np.arange(sa), np.arange(sb), indexing="ij")
+        parts = [np.stack([ia.ravel(), ib.ravel()], axis=1), self.cage_pairs]
+        parts += [np.stack([np.full(len(B), a), np.arange(len(B))], axis=1) for a in changed[0].tolist()]
+        parts += [np.stack([np.arange(len(A)), np.full(len(A), b)], axis=1) for b in changed[1].tolist()]
+        self.cage_pairs = np.zeros((0, 2), dtype=np.int64)
+        self.cage_pts = np.zeros((0, self.d))
+        self._cage_add(np.vstack(parts).astype(np.int64))
+
     def setpoint_counts(self) -> list[int]:
         """Set points per finger at the pose."""
         return [len(s) for s in self.sets]
+
+
+def _unique_pairs(pairs: np.ndarray) -> np.ndarray:
+    """The distinct rows of ``pairs`` (k, 2) int, sorted as ``np.unique(pairs, axis=0)`` sorts them (through
+    one int64 key per pair: a 1-D sort, ~10x faster than the row sort)."""
+    keys = np.unique(pairs[:, 0].astype(np.int64) * _PAIR + pairs[:, 1])
+    return np.stack([keys // _PAIR, keys % _PAIR], axis=1)
 
 
 def _seed(pose, k: int) -> int:

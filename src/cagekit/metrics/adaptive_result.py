@@ -51,6 +51,10 @@ class AdaptiveScores:
         The inputs and counts, as in :class:`~cagekit.metrics.results.ObjectScore`.
     engine_evaluations, pairs_evaluated : int
         Engine calls (set point x stencil pose) and cage-strength pairs of the refinement.
+    verify : str or None
+        The solver that verified the deciding inputs (``"polish"``, ``"reference"``), or None (engine forces).
+    verified_evaluations : int
+        Of ``engine_evaluations``, those polished or solved by the reference (set point x stencil pose).
     seconds : float
         Wall time, round 0 included.
     """
@@ -82,6 +86,8 @@ class AdaptiveScores:
     containment: bool = False
     engine_evaluations: int = 0
     pairs_evaluated: int = 0
+    verify: str | None = None
+    verified_evaluations: int = 0
     seconds: float = 0.0
 
     def to_dict(self, spec: str | None = None) -> dict:
@@ -106,4 +112,5 @@ class AdaptiveScores:
                 "uniform": None if u is None else {"H_O": float(u.H_O), "mean_radius": float(u.mean_radius),
                                                    "mean_cage_radius": float(u.mean_cage_radius)},
                 "engine_evaluations": int(self.engine_evaluations), "pairs_evaluated": int(self.pairs_evaluated),
+                "verify": self.verify, "verified_evaluations": int(self.verified_evaluations),
                 "seconds": round(float(self.seconds), 3)}

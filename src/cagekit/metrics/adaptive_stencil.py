@@ -1,4 +1,4 @@
-"""The engine on one pose's finite-difference stencil, and a brute-force uniform reference at that pose.
+"""The engine on one pose's finite-difference stencil.
 
 At a grid pose q the generalised force of a set point is the field's own finite difference: the engine gives
 U*(theta, q') at q and at the neighbours q' the field's gradient rule uses (x +- 1, y +- 1 and, for 3-D force
@@ -14,11 +14,8 @@ import math
 
 import numpy as np
 
-from cagekit.constants import TOL_CONTACT
-from cagekit.metrics.adaptive_hull import hull_index, nearest_facets
-from cagekit.metrics.ball import minkowski_ball_radius
 
-__all__ = ["stencil", "PoseStencil", "uniform_radii"]
+__all__ = ["stencil", "PoseStencil"]
 
 
 def stencil(grid, defined: np.ndarray, shape, pose: tuple[int, int, int], d: int):
@@ -81,6 +78,7 @@ class PoseStencil:
         self.at = (self.cells[:, 0] - bx.start, self.cells[:, 1] - by.start, self.cells[:, 2])
         self.centre = tuple(int(c[0]) for c in self.at)
         self.evaluated = 0
+        self.exact_evaluated = 0  # of those, polished or by the reference solver
 
     def flat_axes(self) -> bool:
         """Whether some force component is undefined at the pose (no defined neighbour on its axis): the
@@ -88,15 +86,34 @@ class PoseStencil:
         diff = self.cells[1:] - self.cells[0]
         return any(not np.any(diff[:, ax] != 0) for ax in range(self.d))
 
-    def evaluate(self, k: int, theta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Forces (S, d) and displaced joint points (S, n + 1, 2) of finger k's set points ``theta`` (S, n)."""
+    def evaluate(self, k: int, theta: np.ndarray, solver: str = "engine") -> tuple[np.ndarray, np.ndarray]:
+        """Forces (S, d) and displaced joint points (S, n + 1, 2) of finger k's set points ``theta`` (S, n).
+
+        ``solver``: ``"engine"`` (the fast engine, independent mode), ``"polish"`` (its answers polished by a
+        local solve of the reference program, :func:`cagekit.energy.polish.polish_energy`; the reference
+        solver for tendon-coupled fingers) or ``"reference"`` (:func:`cagekit.energy.reference.solve_finger`).
+        """
         from cagekit.energy.fast import finger_energy
         from cagekit.energy.gradients import gradient
         from cagekit.kinematics.fk import finger_points
 
         f = self.hand.fingers[k]
-        E, D = finger_energy(f, self.shape, self.poses, np.ascontiguousarray(theta, dtype=float),
-                             sizes=None if self.sizes is None else self.sizes[k], independent=True)
+        theta = np.ascontiguousarray(theta, dtype=float)
+        if solver == "polish" and f.coupling is not None:
+            solver = "reference"
+        if solver == "reference":
+            E, D = _reference(f, self.shape, self.poses, theta)
+            self.exact_evaluated += E.size
+        else:
+            E, D = finger_energy(f, self.shape, self.poses, theta,
+                                 sizes=None if self.sizes is None else self.sizes[k], independent=True)
+            if solver == "polish":
+                from cagekit.energy.polish import polish_energy
+
+                E, D = polish_energy(f, self.shape, self.poses, theta, E, D)
+                self.exact_evaluated += E.size
+            elif solver != "engine":
+                raise ValueError(f"unknown solver {solver!r}: engine, polish or reference")
         self.evaluated += E.size
         block = np.full((len(theta),) + self.defined.shape, np.nan)
         block[(slice(None),) + self.at] = E
@@ -105,45 +122,15 @@ class PoseStencil:
         return g, finger_points(f, D[:, 0, :])
 
 
-def uniform_radii(field, pose, per_joint: int, *, d: int, sizes=None, containment: bool = False,
-                  chunk_pairs: int = 1_000_000, cage: bool = True, union: "PoseRefiner | None" = None):
-    """Brute-force r and r_cage at one pose from ``per_joint`` uniform set points per actuator (a reference).
+def _reference(finger, shape, poses, theta):
+    """The reference solver's energies (S, P) and configurations (S, P, n); NaN where the finger overlaps."""
+    from cagekit.energy.reference import solve_finger
 
-    The forces are the engine's on the pose's stencil (:class:`PoseStencil`), the caging set every pair of
-    the fingers' set points, evaluated ``chunk_pairs`` at a time and reduced to its hull vertices after each
-    chunk, so memory stays bounded however fine the grid.  ``union``: a refined pose whose inputs are added
-    (its fingers' set points to the plain sets, its kept caging points to the caging set), which gives the
-    radii of the union of both input sets, a lower bound of the continuous radius at least as large as
-    either.  Returns (r, r_cage, set points per finger); r_cage is NaN with ``cage=False``.
-    """
-    from cagekit.energy.grids import finger_setpoint_grid
-    from cagekit.metrics.strength import cage_strength_kernel
-
-    st = PoseStencil(field, pose, d, sizes)
-    hand = field.hand
-    if st.flat_axes():
-        return 0.0, 0.0, len(finger_setpoint_grid(hand.fingers[0], per_joint))
-    G, P = zip(*(st.evaluate(k, finger_setpoint_grid(f, per_joint)) for k, f in enumerate(hand.fingers)))
-    SA, SB = len(G[0]), len(G[1])
-    plain = list(G) if union is None else [np.vstack([g, s.forces]) for g, s in zip(G, union.sets)]
-    r = minkowski_ball_radius(plain)
-    if union is not None:
-        r = max(r, union.r[-1])
-    if r <= 0.0 or not cage:
-        return r, (0.0 if r <= 0.0 else float("nan")), SA
-    step = max(1, chunk_pairs // SB)
-    keep = np.zeros((0, d)) if union is None or union.cage_pts is None else union.cage_pts
-    q = np.ascontiguousarray(field.grid.poses[tuple(pose)][None, :])
-    for a0 in range(0, SA, step):
-        ia = np.arange(a0, min(SA, a0 + step))
-        pairs = np.stack(np.meshgrid(ia, np.arange(SB), indexing="ij"), axis=-1).reshape(-1, 2).astype(np.int64)
-        s = np.empty((len(pairs), 1))
-        cage_strength_kernel(P[0][:, None], P[1][:, None], pairs, q, float(field.shape.min_width), bool(containment),
-                             TOL_CONTACT, s)
-        pts = s[:, 0:1] * (G[0][pairs[:, 0]] + G[1][pairs[:, 1]])
-        pts = np.vstack([keep, pts[(s[:, 0] > 0.0) & np.any(pts != 0.0, axis=1)]])
-        keep = pts[hull_index(pts)] if len(pts) > d + 1 else pts
-    rc = nearest_facets(keep, 1)[0] if len(keep) else 0.0
-    if union is not None:
-        rc = max(rc, union.rc[-1])
-    return r, rc, SA
+    E = np.full((len(theta), len(poses)), np.nan)
+    D = np.full((len(theta), len(poses), finger.n_joints), np.nan)
+    for i, th in enumerate(theta):
+        for p, q in enumerate(poses):
+            sol = solve_finger(finger, shape, q, th)
+            if sol.valid:
+                E[i, p], D[i, p] = sol.energy, sol.displaced
+    return E, D

@@ -1,0 +1,146 @@
+"""Honesty of the refined scores' error estimates (issue 17 item 3) on many designs.  Prints and appends JSON lines.
+
+For each hand: :func:`cagekit.metrics.adaptive.refined_scores` at ``--tol`` (the deciding inputs verified by the
+polish, the default) on a reduced pose grid (``--nx`` x ``--ny`` positions of the planar study's grid, 3
+orientations for squares; the study's engine sizes), then, at the ``--check`` poses of largest refined radius,
+two references:
+
+* ``union``: :func:`cagekit.metrics.adaptive_reference.uniform_radii` of the union of the refined inputs and a fine
+  uniform grid far finer than the refinement's start (plain / caging: 2049 / - for 1-joint fingers, 129 / 33 for
+  2-joint, 17 / 9 for 3-joint), verified the same way: what a global fine sample finds beyond the refinement;
+* ``reference``: the refined pose's deciding inputs re-evaluated with the reference solver (and the verification
+  continued with it): the physical model's radii, against the polish.
+
+A hand passes when, summed over its checked poses, reference - refined <= the summed estimates and <= 1% of the
+reference, for both radii and both references.  Hands: every planar topology's best design of the 2026-12 sweep
+(docs/planar_refine_2026-12.csv), ``--extra`` more drawn at random (seeded) from the study's designs, and the
+built-in T42-like hands.
+
+Usage: python benchmarks/adaptive_honesty.py [--out runs/adaptive_honesty.jsonl] [--tol 0.01] [--extra 6]
+Resumable: hands already in ``--out`` are skipped.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import os
+import random
+import time
+from pathlib import Path
+
+os.environ.setdefault("NUMBA_NUM_THREADS", "1")
+
+import numpy as np  # noqa: E402
+
+from cagekit.design.planar import PlanarConfig, study_grid  # noqa: E402
+from cagekit.geometry.shapes import parse_object  # noqa: E402
+from cagekit.kinematics.handfile import load_hand  # noqa: E402
+from cagekit.metrics.adaptive import refined_scores  # noqa: E402
+from cagekit.metrics.adaptive_hull import nearest_facets  # noqa: E402
+from cagekit.metrics.adaptive_reference import uniform_radii  # noqa: E402
+from cagekit.metrics.ball import minkowski_ball_radius  # noqa: E402
+from cagekit.metrics.radii import gradient_dims  # noqa: E402
+
+FINE = {1: (2049, 0), 2: (129, 33), 3: (17, 9)}
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def hands(extra: int, seed: int = 7):
+    cfg = PlanarConfig()
+    designs = {d.id: d for d in cfg.designs()}
+    best = {}
+    with open(ROOT / "docs" / "planar_refine_2026-12.csv") as fh:
+        for row in csv.DictReader(fh):
+            t = row["topology"]
+            if t not in best or float(row["score"]) > float(best[t]["score"]):
+                best[t] = row
+    out = [(row["id"], designs[row["id"]].hand()) for row in best.values()]
+    rng = random.Random(seed)
+    pool = sorted(set(designs) - {i for i, _ in out})
+    out += [(i, designs[i].hand()) for i in rng.sample(pool, extra)]
+    out += [(f"builtin:{n}", load_hand(f"builtin:{n}")) for n in ("t42f", "t42")]
+    return out, cfg
+
+
+def check_hand(name, hand, shape, cfg, args):
+    n = max(f.n_joints for f in hand.fingers)
+    sizes = [tuple(cfg.engine_sizes[str(f.n_joints)]) for f in hand.fingers] if name.startswith(("R", "P")) else None
+    grid = study_grid(shape, args.nx, args.ny, 3)
+    refs = []
+    t0 = time.perf_counter()
+    res = refined_scores(hand, shape, grid, tol=args.tol, sizes=sizes, keep_refiners=refs)
+    t_ref = time.perf_counter() - t0
+    d = gradient_dims(shape, grid)
+    n_plain, n_cage = FINE[n]
+    check = sorted((p for p in refs if p.r[-1] > 0), key=lambda p: -p.r[-1])[:args.check]
+    rows = []
+    for pr in check:
+        got = (pr.r[-1], pr.rc[-1])
+        err = (float(res.radius_err[pr.pose]), float(res.cage_radius_err[pr.pose]))
+        r_u, rc_u, _ = uniform_radii(pr.field, pr.pose, n_plain, d=d, sizes=sizes, cage=n_cage == 0, union=pr,
+                                     verify=res.verify, band=args.tol)
+        if n_cage:
+            rc_u = uniform_radii(pr.field, pr.pose, n_cage, d=d, sizes=sizes, union=pr, verify=res.verify,
+                                 band=args.tol)[1]
+        for s in pr.sets:  # the reference solver from scratch on the deciding inputs
+            s.exact[:] = False
+        pr.drop = 0.0
+        pr.opts = dict(pr.opts, verify="reference")
+        pr.verify()
+        r_s = minkowski_ball_radius([s.forces for s in pr.sets])
+        rc_s = nearest_facets(pr.cage_pts, 1)[0] if pr.cage_pts is not None and len(pr.cage_pts) > d else 0.0
+        rows.append({"pose": list(pr.pose), "r": got[0], "rc": got[1], "r_err": err[0], "rc_err": err[1],
+                     "union_r": r_u, "union_rc": rc_u, "reference_r": r_s, "reference_rc": rc_s})
+    verdict = {}
+    for ref in ("union", "reference"):
+        for key, e in (("r", "r_err"), ("rc", "rc_err")):
+            R = sum(row[f"{ref}_{key}"] for row in rows)
+            G = sum(row[key] for row in rows)
+            E = sum(row[e] for row in rows)
+            verdict[f"{ref}_{key}"] = {"reference": R, "refined": G, "estimate": E, "miss": R - G,
+                                       "within_estimate": bool(R - G <= E + 1e-12),
+                                       "within_1pct": bool(abs(R - G) <= 0.01 * R + 1e-12)}
+    return {"hand": name, "object": shape.spec if hasattr(shape, "spec") else str(shape), "joints": n,
+            "H_O": res.H_O, "H_O_err": res.H_O_err, "mean_radius": res.mean_radius,
+            "mean_radius_err": res.mean_radius_err, "converged": res.converged, "seconds_refined": round(t_ref, 1),
+            "seconds_total": round(time.perf_counter() - t0, 1), "poses_checked": len(rows), "rows": rows,
+            "verdict": verdict,
+            "passed": all(v["within_estimate"] and v["within_1pct"] for v in verdict.values())}
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--out", default=str(ROOT / "runs" / "adaptive_honesty.jsonl"))
+    ap.add_argument("--tol", type=float, default=0.01)
+    ap.add_argument("--extra", type=int, default=6)
+    ap.add_argument("--check", type=int, default=3, help="poses checked per hand (largest refined radii)")
+    ap.add_argument("--nx", type=int, default=12)
+    ap.add_argument("--ny", type=int, default=6)
+    ap.add_argument("--only", nargs="*", default=None, help="hand names to run (default all)")
+    args = ap.parse_args()
+    out = Path(args.out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    done = set()
+    if out.exists():
+        done = {json.loads(line)["hand"] for line in out.read_text().splitlines() if line.strip()}
+    hs, cfg = hands(args.extra)
+    for k, (name, hand) in enumerate(hs):
+        if name in done or (args.only and name not in args.only):
+            continue
+        spec = "circle:radius=0.275" if k % 2 == 0 else "square:side=0.55"
+        row = check_hand(name, hand, parse_object(spec), cfg, args)
+        row["object"] = spec
+        row["tol"] = args.tol
+        with out.open("a") as fh:
+            fh.write(json.dumps(row) + "\n")
+        print(json.dumps({k: row[k] for k in ("hand", "object", "H_O", "H_O_err", "converged", "seconds_total",
+                                                "passed")}), flush=True)
+    rows = [json.loads(line) for line in out.read_text().splitlines() if line.strip()]
+    print(json.dumps({"hands": len(rows), "passed": sum(r["passed"] for r in rows),
+                      "failed": [r["hand"] for r in rows if not r["passed"]]}))
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,122 @@
+"""Continuous polish of the fast engine's answers: a local SLSQP solve of the reference program from the engine's
+own configuration (the reference solver without its coarse global pass).
+
+The fast engine's configurations lie on its joint grid refined by bisection along closing moves
+(:mod:`cagekit.energy.engine`); near contact the continuous optimum can lie off that path, and the engine's
+energy is then too high by up to ~0.3% of U_max (measured: 21 random RRP set points and poses at the study's
+engine sizes, max 0.0028 U_max, against the reference solver).  A pose-to-pose difference of such an error is a
+force error of several percent, and a search that maximises forces (:mod:`cagekit.metrics.adaptive`) finds and
+keeps exactly those.  The polish maximises ``w . alpha`` over the reference program's feasible set (links clear
+of the object, ``lo <= alpha <= theta``) by SLSQP from a few starts (:func:`_seeds`: the engine's alpha, the
+same set point's engine alphas at the other poses given (fingers of two or more joints), and the engine's alpha
+with one joint moved to its set point, since the engine can settle in another contact basin than the continuous optimum's), and keeps a
+result only when it is collision-free, joined to the engine's alpha or to the open configuration by a
+collision-free straight motion (so still in the open component) and better; the energy is therefore never above the engine's, and where the engine found the right
+basin it is the reference's to ~1e-13 U_max (measured, same samples: median |polish - reference| 5e-14 U_max,
+max 0.0014 U_max where the engine's basin was not the reference's).  About 3 ms per solve, 1/20 of the
+reference solver.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy import optimize
+
+__all__ = ["polish_energy"]
+
+#: Starts closer than this (rad or length units, max norm) to an earlier start are dropped.
+SEED_GAP = 1e-3
+
+
+def polish_energy(finger, shape, poses, setpoints, energy, displaced) -> tuple[np.ndarray, np.ndarray]:
+    """Polished energies and configurations of engine answers.
+
+    Parameters
+    ----------
+    finger : Finger
+        A fully actuated planar finger (tendon-coupled fingers have another program: a ``ValueError``).
+    shape : Shape
+    poses : (P, 3) float
+        Object poses (x, y, beta).
+    setpoints : (S, n) float
+    energy, displaced : (S, P) and (S, P, n) float
+        The engine's answers (:func:`cagekit.energy.fast.finger_energy`); NaN entries (invalid poses) and zero
+        energies (no contact: already exact) are returned unchanged.
+
+    Returns
+    -------
+    energy, displaced : arrays of the input shapes, each energy at most the engine's.
+    """
+    from cagekit.energy.reference import _Problem
+
+    if finger.coupling is not None:
+        raise ValueError("polish_energy: tendon-coupled fingers are not polished (use the reference solver)")
+    E = np.array(energy, dtype=float, copy=True)
+    D = np.array(displaced, dtype=float, copy=True)
+    engine_alpha = np.array(displaced, dtype=float, copy=True)
+    lo, w, n = finger.lo, finger.weights, finger.n_joints
+    poses = np.asarray(poses, dtype=float)
+    probs = [None] * len(poses)
+    for i in range(len(setpoints)):
+        th = np.asarray(setpoints[i], dtype=float)
+        bounds = [(lo[j], th[j]) for j in range(n)]
+        for p in range(len(poses)):
+            if not (np.isfinite(E[i, p]) and E[i, p] > 0.0):
+                continue
+            if probs[p] is None:
+                probs[p] = _Problem(finger, shape, poses[p])
+            prob = probs[p]
+            a0 = np.clip(engine_alpha[i, p], lo, th)
+            if prob.gap(a0) < -1e-7:
+                continue
+            # one vector constraint (one gap pass per evaluation) with a forward-difference Jacobian: scipy's
+            # approx_derivative machinery cost more than the gaps themselves
+            cons = [{"type": "ineq", "fun": prob.gaps, "jac": lambda a, pr=prob, t=th: _gap_jacobian(pr, a, t)}]
+            best = float(a0 @ w)
+            for seed in _seeds(a0, th, engine_alpha[i], p):
+                res = optimize.minimize(lambda a: -float(a @ w), seed, jac=lambda a: -w, method="SLSQP",
+                                        bounds=bounds, constraints=cons, options={"ftol": 1e-12, "maxiter": 200})
+                a = np.clip(res.x, lo, th)
+                val = float(a @ w)
+                if val > best + 1e-15 and prob.gap(a) >= -1e-7 and (prob.path_free(a0, a) or prob.path_free(lo, a)):
+                    best, D[i, p] = val, a
+            E[i, p] = min(E[i, p], max(0.0, float(w @ th) - best))
+    return E, D
+
+
+def _gap_jacobian(prob, a, theta) -> np.ndarray:
+    """d gaps / d alpha (n, n) by forward differences (backward at the upper bound theta), steps as scipy's."""
+    a = np.asarray(a, dtype=float)
+    g0 = prob.gaps(a)
+    J = np.empty((len(g0), len(a)))
+    for j in range(len(a)):
+        h = _EPS_STEP * max(1.0, abs(a[j]))
+        if a[j] + h > theta[j]:
+            h = -h
+        b = a.copy()
+        b[j] += h
+        J[:, j] = (prob.gaps(b) - g0) / h
+    return J
+
+
+_EPS_STEP = float(np.finfo(float).eps) ** 0.5
+
+
+def _seeds(a0, theta, alphas, p):
+    """SLSQP starts at pose p: the engine's alpha, the same set point's engine alphas at the other poses (a
+    neighbouring pose's contact basin), and the engine's alpha with each joint moved to its set point (a basin
+    in which that joint stays at its command, the other joints yield)."""
+    out = [a0]
+    for q, a in enumerate(alphas):  # with one joint there is one basin: the contact below theta
+        if len(a0) > 1 and q != p and np.all(np.isfinite(a)):
+            out.append(np.clip(a, None, theta))
+    for j in range(len(a0)):
+        if a0[j] < theta[j]:
+            b = a0.copy()
+            b[j] = theta[j]
+            out.append(b)
+    uniq = []
+    for s in out:  # starts closer than SEED_GAP (max norm) to an earlier one end in the same optimum
+        if not any(np.max(np.abs(s - u)) < SEED_GAP for u in uniq):
+            uniq.append(s)
+    return uniq

@@ -1,0 +1,57 @@
+"""The polish of the fast engine's answers (cagekit.energy.polish) against the engine and the reference solver.
+
+On test_fast's randomised sample (fingers of 1 to 3 joints, R and P, five object kinds; 576 (pose, set point)
+pairs), polished per (finger, object) over its 3 poses as the adaptive refinement polishes a stencil.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from cagekit.energy.polish import polish_energy
+from tests.energy.test_fast import _agreement_records
+
+
+@pytest.fixture(scope="module")
+def polished():
+    recs = _agreement_records(independent=True)
+    out = []
+    for g in range(0, len(recs), 9):  # 3 set points x 3 poses per (finger, object), set point major
+        grp = recs[g:g + 9]
+        f, shape = grp[0]["finger"], grp[0]["shape"]
+        poses = np.array([r["pose"] for r in grp[:3]])
+        thetas = np.array([grp[3 * i]["theta"] for i in range(3)])
+        E = np.array([[grp[3 * i + p]["fast"] for p in range(3)] for i in range(3)])
+        A = np.array([[grp[3 * i + p]["fast_alpha"] for p in range(3)] for i in range(3)])
+        Ep, Ap = polish_energy(f, shape, poses, thetas, E, A)
+        for i in range(3):
+            for p in range(3):
+                r = grp[3 * i + p]
+                out.append(dict(r, polish=float(Ep[i, p]), polish_alpha=Ap[i, p]))
+    return out
+
+
+def test_polish_never_raises_an_energy_and_keeps_invalid_poses(polished):
+    for r in polished:
+        if np.isnan(r["fast"]):
+            assert np.isnan(r["polish"])
+        else:
+            assert r["polish"] <= r["fast"] + 1e-15
+            assert r["polish"] >= 0.0
+
+
+def test_polish_reaches_the_reference_solver(polished):
+    """Measured on this sample (522 valid pairs): the engine is within 0.00286 U_max of the reference (p99 0.00208);
+    polished, within 2.9e-9 U_max (the optimisers' precision; 4 pairs a few 1e-9 below the reference)."""
+    rows = [r for r in polished if np.isfinite(r["fast"]) and r["ref"].valid]
+    dev_fast = np.array([abs(r["fast"] - r["ref"].energy) / r["finger"].u_max for r in rows])
+    dev = np.array([abs(r["polish"] - r["ref"].energy) / r["finger"].u_max for r in rows])
+    below = np.array([(r["ref"].energy - r["polish"]) / r["finger"].u_max for r in rows])
+    print(f"{len(rows)} pairs: engine max {dev_fast.max():.3g}, p99 {np.quantile(dev_fast, 0.99):.3g}; polish max "
+          f"{dev.max():.3g}, p99 {np.quantile(dev, 0.99):.3g}, median {np.median(dev):.3g}, "
+          f"> 1e-6: {np.count_nonzero(dev > 1e-6)}, below the reference by > 1e-9: {np.count_nonzero(below > 1e-9)}")
+    assert len(rows) >= 500
+    assert dev_fast.max() > 1e-3  # the sample has engine errors to remove
+    assert dev.max() <= 1e-8
+    assert below.max() <= 1e-8  # never materially below the reference program's optimum
