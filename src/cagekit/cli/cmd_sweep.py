@@ -36,6 +36,13 @@ def register(sub) -> None:
     pl.add_argument("--refine-top", type=int, default=None, metavar="K",
                     help="re-score the K best screened designs of each topology with finer inputs (refine_levels; "
                          "default 3; 0: no refinement stage)")
+    pl.add_argument("--tol", type=float, default=None, metavar="TOL",
+                    help="score every design with its inputs refined per pose to the relative tolerance TOL "
+                         "(0 < TOL < 1; cagekit.metrics.adaptive, deciding inputs verified) instead of the uniform "
+                         "--per-joint grid: the store gets H_err and each object's H_O_err, the summary each "
+                         "topology's best with its error and the designs tied with it (overlapping intervals). "
+                         "Replaces the refinement stage (--refine-top must then be 0 or left out). Slow: about "
+                         "40 s per 2-joint and several minutes per 3-joint object (docs/design.md)")
     pl.add_argument("--asymmetric", action="store_true", help="sweep pairs of different finger designs")
     pl.add_argument("--per-valid-pose", action="store_true",
                     help="rank by H divided by each design's own count of valid poses (the definition before "
@@ -61,20 +68,48 @@ def register(sub) -> None:
     ex.set_defaults(func=run_export)
 
 
+def _topology(r: dict) -> str:
+    return r["params"]["topology"] if "topology" in r["params"] else r["params"].get("pair", "?")
+
+
 def _bests(rows: list[dict]) -> tuple[dict, dict | None]:
-    """({topology: {"designs", "best_H", "best_id"}}, best row) of stored designs (ties: first id)."""
+    """({topology: {"designs", "best_H", "best_id"}}, best row) of stored designs (ties: first id).
+
+    Refined rows (a ``tol`` sweep: ``extra["H_err"]``) also give each topology's ``best_H_err`` and ``tied``: the
+    other designs of the topology whose interval H +- H_err overlaps the best's, which are not ordered against it.
+    """
     by: dict = {}
     best = None
     for r in rows:
-        t = r["params"]["topology"] if "topology" in r["params"] else r["params"].get("pair", "?")
         H = r["score"]
-        e = by.setdefault(t, {"designs": 0, "best_H": None, "best_id": None})
+        e = by.setdefault(_topology(r), {"designs": 0, "best_H": None, "best_id": None})
         e["designs"] += 1
         if H is not None and (e["best_H"] is None or H > e["best_H"]):
             e["best_H"], e["best_id"] = H, r["id"]
         if H is not None and (best is None or H > best["score"]):
             best = r
+    if any("H_err" in r.get("extra", {}) for r in rows):
+        err = {r["id"]: r["extra"].get("H_err") for r in rows}
+        for t, e in by.items():
+            e["best_H_err"] = err.get(e["best_id"])
+            e["tied"] = _tied(e["best_id"], [r for r in rows if _topology(r) == t])
     return by, best
+
+
+def _tied(best_id, rows: list[dict]) -> list[str]:
+    """Ids of ``rows`` whose interval score +- H_err overlaps that of ``best_id`` (an unknown error overlaps all)."""
+    b = next((r for r in rows if r["id"] == best_id), None)
+    if b is None:
+        return []
+    eb = b["extra"].get("H_err")
+    out = []
+    for r in rows:
+        if r["id"] == best_id or r["score"] is None:
+            continue
+        e = r["extra"].get("H_err")
+        if eb is None or e is None or r["score"] + e >= b["score"] - eb:
+            out.append(r["id"])
+    return out
 
 
 def planar_summary(rows: list[dict], elapsed: float, refined: list[dict] | None = None,
@@ -95,6 +130,9 @@ def planar_summary(rows: list[dict], elapsed: float, refined: list[dict] | None 
     out = {"designs": len(rows), "elapsed_s": round(elapsed, 3), "best": None, "by_topology": by}
     if best is not None:
         out["best"] = {"id": best["id"], **best["params"], "H": best["score"]}
+        if "H_err" in best.get("extra", {}):
+            out["best"].update({"H_err": best["extra"]["H_err"], "tied": _tied(best["id"], refined or rows),
+                                "tol": best["extra"].get("tol")})
     if refined:
         out["refine"] = {"designs": len(refined), "top": (refine_config or {}).get("refine_top"),
                          "per_joint": (refine_config or {}).get("per_joint")}
@@ -111,6 +149,10 @@ def planar_design_memory(params: dict, config: dict, threads: int) -> int:
     else:
         joints = (len(params["topology"]),) * 2
         mirrored = True
+    if config.get("tol") is not None:  # a refined sweep's round 0 is the adaptive start grid
+        from cagekit.metrics.adaptive import START_PER_JOINT
+
+        config = dict(config, per_joint={str(n): START_PER_JOINT.get(n, 4) for n in set(joints)})
     key = json.dumps({k: config.get(k) for k in ("objects", "nx", "ny", "nbeta", "per_joint", "engine_sizes")},
                      sort_keys=True)
     return _planar_memory(joints, mirrored, key, int(threads))
@@ -157,7 +199,14 @@ def run_planar(args) -> int:
     cfg = load_planar_config(args.config, topologies=topo, per_joint=args.per_joint,
                              asymmetric=True if args.asymmetric else None, refine_top=args.refine_top,
                              normalisation="per_valid_pose" if args.per_valid_pose else None,
-                             containment=True if args.containment else None)
+                             containment=True if args.containment else None, tol=args.tol)
+    if cfg.tol is not None and cfg.refine_top > 0:
+        if args.refine_top:
+            raise UserError("the refinement stage re-scores with finer uniform inputs, which a refined sweep (--tol) "
+                            "does not need: drop --refine-top or give 0", source="--refine-top")
+        import dataclasses
+
+        cfg = dataclasses.replace(cfg, refine_top=0)
     if cfg.asymmetric:
         from cagekit.design.asymmetric import asymmetric_designs, score_asymmetric_batch
 

@@ -76,11 +76,16 @@ class PlanarConfig:
     #: 0 skips it.  Symmetric sweeps only.
     refine_top: int = DEFAULT_TOP
     refine_levels: dict = field(default_factory=lambda: dict(DEFAULT_LEVELS))
+    #: Score every design with inputs refined per pose to this relative tolerance
+    #: (:func:`cagekit.metrics.adaptive.refined_scores`, the deciding inputs verified), storing H_err and each
+    #: object's H_O_err; None: the uniform ``per_joint`` grid.  Hashed only when set, so stores of uniform
+    #: sweeps keep their hash.
+    tol: float | None = None
 
     def to_dict(self) -> dict:
         """The screening configuration (hashed into the store; the refinement stage has its own)."""
         return {k: (list(v) if isinstance(v, tuple) else v) for k, v in self.__dict__.items()
-                if k not in ("refine_top", "refine_levels")}
+                if k not in ("refine_top", "refine_levels") and not (k == "tol" and v is None)}
 
     def refine_dict(self) -> dict:
         """The configuration of the refinement stage."""
@@ -95,7 +100,8 @@ class PlanarConfig:
 
 #: The command-line option each override of :func:`load_planar_config` comes from (named in errors).
 _OPTIONS = {"topologies": "--topologies", "per_joint": "--per-joint", "asymmetric": "--asymmetric",
-            "refine_top": "--refine-top", "normalisation": "--per-valid-pose", "containment": "--containment"}
+            "refine_top": "--refine-top", "normalisation": "--per-valid-pose", "containment": "--containment",
+            "tol": "--tol"}
 #: Numeric ranges of the design parameters (docs: Planar design study), as (low, high) closed bounds.
 _P_RANGE = (0.0, 0.5)
 _PHI_RANGE = (0.0, math.pi / 2)
@@ -183,6 +189,8 @@ def load_planar_config(path: str | None, **overrides) -> PlanarConfig:
         fail("normalisation", f"must be 'workspace' or 'per_valid_pose', got {data['normalisation']!r}")
     if "score_definition" in data and data["score_definition"] != 2:
         fail("score_definition", f"only score definition 2 (2026-12) is computed, got {data['score_definition']!r}")
+    if data.get("tol") is not None and not (_is_number(data["tol"]) and 0 < data["tol"] < 1):
+        fail("tol", f"must be a relative tolerance between 0 and 1 (e.g. 0.01), got {data['tol']!r}")
     if "refine_top" in data and (not _is_int(data["refine_top"]) or data["refine_top"] < 0):
         fail("refine_top", f"must be an integer >= 0 (0: no refinement stage), got {data['refine_top']!r}")
     if "refine_levels" in data:
@@ -252,10 +260,14 @@ def score_hand(design_id: str, params: dict, hand, config: dict) -> DesignResult
 
     objs = [parse_object(o) for o in config["objects"]]
     sizes = [tuple(config["engine_sizes"][str(f.n_joints)]) for f in hand.fingers]
-    sps = setpoint_grid(hand, per_joint_for(config["per_joint"], hand))
     scores = []
     containment = bool(config.get("containment", True))
     norm = config.get("normalisation", "per_valid_pose")
+    if config.get("tol") is not None:
+        from cagekit.design.planar_refined import score_refined
+
+        return score_refined(design_id, params, hand, objs, sizes, config)
+    sps = setpoint_grid(hand, per_joint_for(config["per_joint"], hand))
     for o in objs:
         g = study_grid(o, config["nx"], config["ny"], config["nbeta"])
         fld = compute_field(hand, o, g, finger_setpoints=sps, displaced=True, sizes=sizes, palm_poses=False)
