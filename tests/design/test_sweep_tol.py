@@ -77,3 +77,12 @@ def test_bad_tol_exits_2(swept, capsys, extra):
                *extra])
     err = capsys.readouterr().err
     assert rc == 2 and "Traceback" not in err and ("--tol" in err or "--refine-top" in err)
+
+
+def test_plot_of_a_refined_sweep_adds_the_ranking(swept, tmp_path, capsys):
+    d, out, args = swept
+    if not out.exists():
+        assert main(args) == 0
+    capsys.readouterr()
+    assert main(["plot", "sweep", str(out), "--out", str(tmp_path / "s.png")]) == 0
+    assert (tmp_path / "s.png").stat().st_size > 0 and (tmp_path / "s_ranking.png").stat().st_size > 0

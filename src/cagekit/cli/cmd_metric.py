@@ -73,9 +73,10 @@ def register(subparsers) -> None:
                    help="planar hands: refine the actuation inputs per pose until each radius is within the relative "
                         "tolerance TOL (0 < TOL < 1; e.g. 0.01) and report H_err, and H_O_err per object "
                         "(cagekit.metrics.adaptive; --per-joint is then ignored: round 0 starts from 65 / 13 / 5 set "
-                        "points per joint for 1- / 2- / 3-joint fingers). Minutes per object for 3-joint fingers, "
-                        "whose scores may not converge (reported as converged: false). Default: off, the uniform "
-                        "--per-joint grid")
+                        "points per joint for 1- / 2- / 3-joint fingers; the inputs that decide each radius are "
+                        "verified by a continuous solve of the reference program). Seconds to a minute per object "
+                        "for 1- and 2-joint fingers, minutes for 3-joint ones; a pose that does not converge is "
+                        "reported (converged: false). Default: off, the uniform --per-joint grid")
     p.add_argument("--preset", choices=("test", "fast", "standard", "fine"), default=None,
                    help="spatial hands only: the resolution preset of 'cagekit rank spatial' (default standard: "
                         "about 40 s per object for model_b on two cores, over 2 min for the Allegro; fast: about "
