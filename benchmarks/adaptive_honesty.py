@@ -2,7 +2,7 @@
 
 For each hand: :func:`cagekit.metrics.adaptive.refined_scores` at ``--tol`` (the deciding inputs verified by the
 polish, the default) on a reduced pose grid (``--nx`` x ``--ny`` positions of the planar study's grid, 3
-orientations for squares; the study's engine sizes), then, at the ``--check`` poses of largest refined radius,
+orientations for squares, for 3-joint fingers its x window 3..8 and y 1..4; the study's engine sizes), then, at the ``--check`` poses of largest refined radius,
 two references:
 
 * ``union``: :func:`cagekit.metrics.adaptive_reference.uniform_radii` of the union of the refined inputs and a fine
@@ -68,6 +68,10 @@ def check_hand(name, hand, shape, cfg, args):
     n = max(f.n_joints for f in hand.fingers)
     sizes = [tuple(cfg.engine_sizes[str(f.n_joints)]) for f in hand.fingers] if name.startswith(("R", "P")) else None
     grid = study_grid(shape, args.nx, args.ny, 3)
+    if n == 3:  # as tests/metrics/test_adaptive.py: an x window of the grid (3-joint fingers cost ~10x)
+        from cagekit.energy.field import PoseGrid
+
+        grid = PoseGrid(grid.x[3:9], grid.y[:4], grid.beta)
     refs = []
     t0 = time.perf_counter()
     res = refined_scores(hand, shape, grid, tol=args.tol, sizes=sizes, keep_refiners=refs)

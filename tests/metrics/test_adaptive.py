@@ -54,8 +54,8 @@ def _setup(name):
     hand, shape = _hand(did), parse_object(obj)
     grid = study_grid(shape, 12, 6, nb)
     if hand.fingers[0].n_joints == 3:
-        # x window 3..8 (4..7 and y 1..3 for the square, whose 3 orientations cost 3x: the test's time)
-        grid = PoseGrid(grid.x[3:9], grid.y[:4], grid.beta) if nb == 1 else PoseGrid(grid.x[4:8], grid.y[1:4], grid.beta)
+        # x window 3..8 (4..6 and y 2..3 for the square, whose 3 orientations cost 3x: the test's time)
+        grid = PoseGrid(grid.x[3:9], grid.y[:4], grid.beta) if nb == 1 else PoseGrid(grid.x[4:7], grid.y[2:4], grid.beta)
     return hand, shape, grid, [SIZES[f.n_joints] for f in hand.fingers]
 
 
