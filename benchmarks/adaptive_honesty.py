@@ -123,6 +123,9 @@ def main() -> None:
     ap.add_argument("--nx", type=int, default=12)
     ap.add_argument("--ny", type=int, default=6)
     ap.add_argument("--only", nargs="*", default=None, help="hand names to run (default all)")
+    ap.add_argument("--square-max-joints", type=int, default=3,
+                    help="hands with fingers of more joints get the circle instead of the square (3-joint squares "
+                         "cost minutes each)")
     args = ap.parse_args()
     out = Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
@@ -130,10 +133,14 @@ def main() -> None:
     if out.exists():
         done = {json.loads(line)["hand"] for line in out.read_text().splitlines() if line.strip()}
     hs, cfg = hands(args.extra)
-    for k, (name, hand) in enumerate(hs):
+    njoints = {name: max(f.n_joints for f in hand.fingers) for name, hand in hs}
+    order = sorted(range(len(hs)), key=lambda k: njoints[hs[k][0]])  # the cheap ones first
+    for k in order:
+        name, hand = hs[k]
         if name in done or (args.only and name not in args.only):
             continue
-        spec = "circle:radius=0.275" if k % 2 == 0 else "square:side=0.55"
+        square = k % 2 == 1 and njoints[name] <= args.square_max_joints
+        spec = "square:side=0.55" if square else "circle:radius=0.275"
         row = check_hand(name, hand, parse_object(spec), cfg, args)
         row["object"] = spec
         row["tol"] = args.tol
