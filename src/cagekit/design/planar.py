@@ -266,7 +266,8 @@ def score_hand(design_id: str, params: dict, hand, config: dict) -> DesignResult
     if config.get("tol") is not None:
         from cagekit.design.planar_refined import score_refined
 
-        return score_refined(design_id, params, hand, objs, sizes, config)
+        grids = [study_grid(o, config["nx"], config["ny"], config["nbeta"]) for o in objs]
+        return score_refined(design_id, params, hand, objs, grids, sizes, config)
     sps = setpoint_grid(hand, per_joint_for(config["per_joint"], hand))
     for o in objs:
         g = study_grid(o, config["nx"], config["ny"], config["nbeta"])

@@ -14,8 +14,9 @@ import numpy as np
 __all__ = ["score_refined"]
 
 
-def score_refined(design_id: str, params: dict, hand, objs, sizes, config: dict):
-    from cagekit.design.planar import study_grid
+def score_refined(design_id: str, params: dict, hand, objs, grids, sizes, config: dict):
+    """The stored result of ``hand`` over the objects ``objs`` on their pose ``grids`` (the study's), refined to
+    ``config["tol"]`` with the per-finger engine ``sizes`` (module docstring: the keys)."""
     from cagekit.design.store import DesignResult
     from cagekit.metrics.adaptive import refined_scores
     from cagekit.metrics.results import normalised_sum
@@ -25,8 +26,7 @@ def score_refined(design_id: str, params: dict, hand, objs, sizes, config: dict)
     norm = config.get("normalisation", "per_valid_pose")
     U = float(hand.u_max)
     items, per = {}, []
-    for o in objs:
-        g = study_grid(o, config["nx"], config["ny"], config["nbeta"])
+    for o, g in zip(objs, grids):
         r = refined_scores(hand, o, g, tol=tol, sizes=sizes, containment=containment, normalisation="workspace")
         pv = (lambda v, r=r: normalised_sum(v * r.Q, r.Q_valid))  # workspace mean -> per valid pose
         ws = {"H": r.H_O, "H_err": r.H_O_err, "M": r.mean_radius, "M_err": r.mean_radius_err}
