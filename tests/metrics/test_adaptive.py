@@ -20,10 +20,11 @@ from cagekit.energy.field import PoseGrid, compute_field
 from cagekit.energy.grids import finger_setpoint_grid
 from cagekit.geometry.shapes import parse_object
 from cagekit.metrics.adaptive import refined_scores, start_per_joint
-from cagekit.metrics.adaptive_hull import hull_index, nearest_facets
+from cagekit.metrics.adaptive_hull import nearest_facets
 from cagekit.metrics.adaptive_lattice import FingerSet
 from cagekit.metrics.adaptive_reference import uniform_radii
 from cagekit.metrics.adaptive_stencil import PoseStencil
+from cagekit.metrics.adaptive_verify import minkowski_vertex_sums
 from cagekit.metrics.ball import minkowski_ball_radius
 from cagekit.metrics.radii import gradient_dims
 from cagekit.metrics.scores import field_scores
@@ -197,8 +198,7 @@ def test_deciding_forces_agree_with_the_reference_solver(case):
     name, res, _, refiners = case
     pr = max(refiners, key=lambda p: p.r[-1])
     A, B = pr.sets
-    va, vb = hull_index(A.forces), hull_index(B.forces)
-    sums = (A.forces[va][:, None, :] + B.forces[vb][None, :, :]).reshape(-1, pr.d)
+    va, vb, sums = minkowski_vertex_sums(A.forces, B.forces)
     act = nearest_facets(sums, 2)[1]
     ids = [set(va[act // len(vb)].tolist()), set(vb[act % len(vb)].tolist())]
     if pr.cage_pts is not None and len(pr.cage_pts) > pr.d and pr.rc[-1] > 0:

@@ -35,7 +35,7 @@ from cagekit.constants import TOL_CONTACT
 from cagekit.metrics.adaptive_hull import hull_index, nearest_facets
 from cagekit.metrics.adaptive_lattice import LMAX, FingerSet
 from cagekit.metrics.adaptive_stencil import PoseStencil
-from cagekit.metrics.adaptive_verify import cage_deciding, plain_deciding
+from cagekit.metrics.adaptive_verify import cage_deciding, minkowski_vertex_sums, plain_deciding
 from cagekit.metrics.ball import minkowski_ball_radius
 
 __all__ = ["PoseRefiner"]
@@ -145,8 +145,7 @@ class PoseRefiner:
     def plain_active(self) -> list[np.ndarray]:
         """Per finger, the set points on the facets of the Minkowski sum nearest the origin."""
         A, B = self.sets
-        va, vb = hull_index(A.forces), hull_index(B.forces)
-        sums = (A.forces[va][:, None, :] + B.forces[vb][None, :, :]).reshape(-1, self.d)
+        va, vb, sums = minkowski_vertex_sums(A.forces, B.forces)
         _, act, _, normals = nearest_facets(sums, self.opts["facets"], self.opts["band"] * max(self.r[-1], 0.0))
         out = [va[act // len(vb)], vb[act % len(vb)]]
         m = int(self.opts.get("top", 0))

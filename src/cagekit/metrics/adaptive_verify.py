@@ -19,7 +19,7 @@ import numpy as np
 
 from cagekit.metrics.adaptive_hull import hull_index, nearest_facets
 
-__all__ = ["plain_deciding", "cage_deciding", "within"]
+__all__ = ["plain_deciding", "cage_deciding", "within", "minkowski_vertex_sums"]
 
 
 def within(F: np.ndarray, normals: np.ndarray, band: float) -> np.ndarray:
@@ -28,14 +28,20 @@ def within(F: np.ndarray, normals: np.ndarray, band: float) -> np.ndarray:
     return np.any(h >= h.max(axis=0) - band, axis=1)
 
 
+def minkowski_vertex_sums(A: np.ndarray, B: np.ndarray):
+    """(hull vertices of A, of B, their pairwise sums (|va| |vb|, d)): the Minkowski sum's candidate vertices;
+    sum ``i`` is ``A[va[i // len(vb)]] + B[vb[i % len(vb)]]``."""
+    va, vb = hull_index(A), hull_index(B)
+    return va, vb, (A[va][:, None, :] + B[vb][None, :, :]).reshape(-1, A.shape[1])
+
+
 def plain_deciding(forces: list[np.ndarray], facets: int, drop: float, rel: float) -> list[np.ndarray]:
     """Per finger, a mask of the set points that decide the plain (Minkowski) radius of ``forces`` (per finger
     (S_k, d)): the supporters along the taken facets' normals (module docstring).  Nothing when the radius is 0."""
     A, B = forces
     d = A.shape[1]
     out = [np.zeros(len(f), dtype=bool) for f in forces]
-    va, vb = hull_index(A), hull_index(B)
-    sums = (A[va][:, None, :] + B[vb][None, :, :]).reshape(-1, d)
+    _, _, sums = minkowski_vertex_sums(A, B)
     if len(sums) <= d:
         return out
     r, _, _, normals = nearest_facets(sums, facets, 2.0 * drop)
