@@ -26,7 +26,7 @@ def _tip_error(hand, n=30):
         for k, f in enumerate(hand.fingers):
             q = rng.uniform(f.lo, f.hi)
             for i in range(f.n_joints):
-                d.qpos[m.joint(joint_name(k, i)).qposadr[0]] = q[i]
+                d.qpos[m.joint(joint_name(k, i, hand)).qposadr[0]] = q[i]
             mujoco.mj_kinematics(m, d)
             last = m.body(f"f{k}_b{f.n_joints - 1}").id
             g = [g for g in range(m.ngeom) if m.geom_bodyid[g] == last][-1]
@@ -52,8 +52,31 @@ def test_exported_tips_follow_cagekit(name):
 @pytest.mark.skipif(not ALLEGRO_XML.is_file(), reason="public hand models not found in ../shared/hands")
 def test_exported_imported_allegro():
     hand = load_spatial_hand(f"mjcf:{ALLEGRO_XML}")
-    _, worst = _tip_error(hand)
+    m, worst = _tip_error(hand)
     assert worst < 1e-9, worst
+    # the model's own joint names travel into the export (and its servos are named after them)
+    theirs = {j.name for j in mujoco.MjSpec.from_file(str(ALLEGRO_XML)).joints}  # parsed, not compiled: no meshes
+    ours = {m.joint(i).name for i in range(m.njnt)} - {"object_x", "object_y", "object_z", "object_rot"}
+    assert ours == theirs and len(ours) == 16
+    assert {m.actuator(i).name for i in range(m.nu)} == {f"a_{n}" for n in theirs}
+
+
+def test_export_joint_names_fallback():
+    """DH fingers without names, and duplicated names, get f{k}_j{i}; distinct names are kept."""
+    from dataclasses import replace
+
+    from cagekit.sim.spatial_mjcf import hand_joint_names
+
+    hand = load_spatial_hand("spatial:h1")
+    assert hand_joint_names(hand)[0][0] == "f0_j0"
+    named = replace(hand, fingers=tuple(replace(f, joint_names=tuple(f"k{k}_{i}" for i in range(f.n_joints)))
+                                        for k, f in enumerate(hand.fingers)))
+    assert hand_joint_names(named)[1] == tuple(f"k1_{i}" for i in range(hand.fingers[1].n_joints))
+    dup = replace(hand, fingers=tuple(replace(f, joint_names=tuple(f"j{i}" for i in range(f.n_joints)))
+                                      for f in hand.fingers))
+    assert hand_joint_names(dup)[0][0] == "f0_j0"
+    m = mujoco.MjModel.from_xml_string(spatial_hand_mjcf(named, cube(0.3)))
+    assert m.joint("k0_0").id >= 0 and m.actuator("a_k0_0").id >= 0
 
 
 def test_export_cli(tmp_path, capsys):

@@ -50,7 +50,7 @@ def _set_fingers(m, d, hand, qs):
     for k, (f, q) in enumerate(zip(hand.fingers, qs)):
         vals = f.joint_values(q) if hasattr(f, "joint_values") else q
         for i, v in enumerate(vals):
-            d.qpos[m.joint(joint_name(k, i)).qposadr[0]] = v
+            d.qpos[m.joint(joint_name(k, i, hand)).qposadr[0]] = v
 
 
 def _tip(m, d, k, n_chain, ref):
@@ -117,7 +117,7 @@ def test_tendon_export_kinematics(name):
         a = m.actuator(f"a_{tendon_name(k)}")
         np.testing.assert_allclose(m.actuator_forcerange[a.id], (0.0, f.coupling.tension), rtol=1e-9)
         for i, kk in zip((f.n_joints - 2, f.n_joints - 1), f.coupling.stiffness):
-            j = m.joint(joint_name(k, i))
+            j = m.joint(joint_name(k, i, hand))
             assert abs(m.jnt_stiffness[j.id] - kk) < 1e-9 and abs(m.qpos_spring[j.qposadr[0]] - f.lo[i]) < 1e-9
     rng = np.random.default_rng(2)
     worst = lw = 0.0

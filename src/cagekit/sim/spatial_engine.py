@@ -17,7 +17,7 @@ from cagekit.sim import require_mujoco
 from cagekit.sim.engine import ramp_servos
 from cagekit.sim.params import SimParams
 from cagekit.sim.release import SpatialRelease
-from cagekit.sim.spatial_mjcf import (OBJECT_JOINT, actuator_names, as_chain, chain_config, joint_name,
+from cagekit.sim.spatial_mjcf import (OBJECT_JOINT, actuator_names, as_chain, chain_config, hand_joint_names,
                                       servo_commands, spatial_finger_length, spatial_hand_mjcf)
 
 __all__ = ["SpatialSim", "SpatialRelease", "quat_to_rotvec", "pose_delta"]
@@ -53,12 +53,13 @@ class SpatialSim:
         self.L = spatial_finger_length(hand)
         self.rho = solid.radius
         # every chain joint (coupled and tendon joints included), and the actuators in cagekit's input order
-        names = [joint_name(k, i) for k, f in enumerate(hand.fingers) for i in range(as_chain(f).n_chain)]
+        jn = hand_joint_names(hand)
+        names = [n for fn in jn for n in fn]
         self.qadr = np.array([int(m.joint(n).qposadr[0]) for n in names])
         self.dadr = np.array([int(m.joint(n).dofadr[0]) for n in names])
         self.slide = np.array([m.jnt_type[m.joint(n).id] == mujoco.mjtJoint.mjJNT_SLIDE for n in names])
         self.acts = np.array([int(m.actuator(a).id) for k, f in enumerate(hand.fingers)
-                              for a in actuator_names(k, f)])
+                              for a in actuator_names(k, f, jn[k])])
         self.open_q = np.concatenate([chain_config(f, f.lo) for f in hand.fingers])
         self.open_ctrl = self.commands(np.concatenate([f.input_lo for f in hand.fingers]))
         self.pos_adr = np.array([int(m.joint(n).qposadr[0]) for n in ("object_x", "object_y", "object_z")])

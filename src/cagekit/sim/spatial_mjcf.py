@@ -50,7 +50,7 @@ from cagekit.sim.mjcf import _f, _vec
 from cagekit.sim.params import SimParams
 
 __all__ = ["spatial_hand_mjcf", "spatial_finger_length", "spatial_force_scale", "as_chain", "MIN_RADIUS",
-           "joint_name", "tendon_name", "actuator_names", "motorised", "chain_config", "servo_commands",
+           "joint_name", "hand_joint_names", "tendon_name", "actuator_names", "motorised", "chain_config", "servo_commands",
            "tendon_offset", "OBJECT_JOINT"]
 
 #: Smallest capsule radius written, in finger lengths.
@@ -59,9 +59,22 @@ OBJECT_JOINT = "object_rot"  # the ball joint; slides object_x, _y, _z
 _S = np.diag([1.0, -1.0, 1.0])
 
 
-def joint_name(k: int, i: int) -> str:
-    """Joint i (chain index: coupled joints included) of finger k."""
-    return f"f{k}_j{i}"
+def joint_name(k: int, i: int, hand=None) -> str:
+    """Joint i (chain index: coupled joints included) of finger k: its own name in ``hand``
+    (:func:`hand_joint_names`), or ``f{k}_j{i}`` (no hand given)."""
+    return f"f{k}_j{i}" if hand is None else hand_joint_names(hand)[k][i]
+
+
+def hand_joint_names(hand) -> tuple:
+    """Per finger, the exported names of its chain joints: each joint's own name (a general chain's ``name``,
+    a DH finger's ``joint_names``, an imported model's joint names) where it is non-empty, distinct within the
+    hand and not a name the export uses otherwise (the object's joints, ``f{k}_j{i}``); else ``f{k}_j{i}``."""
+    raw = [[j.name for j in as_chain(f).joints] for f in hand.fingers]
+    flat = [n for names in raw for n in names if n]
+    generated = {f"f{k}_j{i}" for k, names in enumerate(raw) for i in range(len(names))}
+    reserved = {"object_x", "object_y", "object_z", OBJECT_JOINT} | generated
+    ok = {n for n in flat if flat.count(n) == 1 and n not in reserved}
+    return tuple(tuple(n if n in ok else f"f{k}_j{i}" for i, n in enumerate(names)) for k, names in enumerate(raw))
 
 
 def tendon_name(k: int) -> str:
@@ -89,9 +102,10 @@ def motorised(finger) -> tuple:
     return tuple(range(finger.n_lead))
 
 
-def actuator_names(k: int, finger) -> list:
-    """Finger k's actuators in the order of its inputs: its motorised joints' servos, then its tendon's."""
-    out = [f"a_{joint_name(k, i)}" for i in motorised(finger)]
+def actuator_names(k: int, finger, names=None) -> list:
+    """Finger k's actuators in the order of its inputs: its motorised joints' servos, then its tendon's
+    (``names``: the finger's joint names, :func:`hand_joint_names`; default ``f{k}_j{i}``)."""
+    out = [f"a_{names[i] if names is not None else joint_name(k, i)}" for i in motorised(finger)]
     if finger.coupling is not None:
         out.append(f"a_{tendon_name(k)}")
     return out
@@ -160,8 +174,12 @@ def _quat(R: np.ndarray) -> np.ndarray:
 
 
 def _finger_xml(k: int, f, params: SimParams, L: float, acts: list, link_mass: float, eqs: list,
-                tendons: list) -> list[str]:
+                tendons: list, names) -> list[str]:
     c = as_chain(f)
+
+    def joint_name(_k, i):  # the hand's names (hand_joint_names)
+        return names[i]
+
     S = _S if c.mirror else np.eye(3)
     rmin = MIN_RADIUS * L
     out, close = [], []
@@ -252,8 +270,9 @@ def spatial_hand_mjcf(hand, solid, params: SimParams | None = None, pose=None, c
     eqs: list = []
     tendons: list = []
     body = []
+    names = hand_joint_names(hand)
     for k, f in enumerate(hand.fingers):
-        body += _finger_xml(k, f, params, L, acts, params.link_mass * m, eqs, tendons)
+        body += _finger_xml(k, f, params, L, acts, params.link_mass * m, eqs, tendons, names[k])
     kind, hx, hy, hz, r = (float(v) for v in solid.params)
     contact = f'solref="{_vec(*params.solref)}" solimp="{_vec(*params.solimp)}"'
     fr = f'friction="{_f(params.friction)} 0.005 0.0001"'
