@@ -8,7 +8,8 @@ only: the grasp polygon and its opening are planar constructs) as null::
 
 M_avg and the pose counts are those of :mod:`cagekit.spatial.metric` at the ranking's preset (``--preset``,
 default "standard"; a progress bar over the objects on stderr unless ``--quiet``); the planar grid options (--nx, --ny, --nbeta, --per-joint, --no-containment) do not apply and are reported as
-ignored when set.
+ignored when set.  With ``--tol TOL`` M_avg is refined per pose (:mod:`cagekit.spatial.refine`) and the output adds
+``M_avg_err``, ``converged`` and ``tol``, and per object ``mean_radius_err`` and ``converged``.
 """
 
 from __future__ import annotations
@@ -30,7 +31,10 @@ def run_spatial_metric(args) -> int:
     preset = args.preset or "standard"
     from cagekit.spatial.metric import PRESETS, check_spatial_memory
 
-    check_spatial_memory(hand, PRESETS[preset], preset=preset, source="--preset")
+    cfg = dict(PRESETS[preset])
+    if args.tol is not None:
+        cfg.update(per_joint=3, tendon_inputs=3)
+    check_spatial_memory(hand, cfg, preset=preset, source="--preset")
     if changed:
         print(f"cagekit: note: {', '.join(changed)} apply to planar hands; a spatial hand uses the '{preset}' preset "
               "of 'cagekit rank spatial' (--preset)", file=sys.stderr)
@@ -38,15 +42,20 @@ def run_spatial_metric(args) -> int:
 
     with progress_bar(disable=args.quiet) as prog:
         task = prog.add_task(f"{hand.name} ({preset}): objects", total=len(specs))
-        res = hand_m_avg(hand, specs, preset=preset, progress=lambda _h, _o: prog.advance(task))
+        res = hand_m_avg(hand, specs, preset=preset, progress=lambda _h, _o: prog.advance(task), tol=args.tol)
     out = {"H": None, "M_avg": res.m_avg, "U_max": hand.u_max,
            "objects": [{"object": s, "H_O": None, "Q": o.Q, "mean_radius": o.m_avg, "mean_cage_radius": None}
                        for s, o in zip(args.object, res.objects)],
            "grid": {"preset": preset}}  # M_avg depends on the resolution (the preset's workspace and inputs)
+    if args.tol is not None:
+        out.update(M_avg_err=res.m_avg_err, converged=res.converged, tol=args.tol)
+        for o, r in zip(out["objects"], res.objects):
+            o.update(mean_radius_err=r.m_avg_err, converged=r.refined["converged"])
     if args.json:
         print(json.dumps(out))
         return 0
-    print(f"{hand.name} (spatial, {preset} preset): M_avg = {res.m_avg:.6g}, U_max = {hand.u_max:.6g} "
+    err = "" if res.m_avg_err is None else f" +- {res.m_avg_err:.2g}"
+    print(f"{hand.name} (spatial, {preset} preset): M_avg = {res.m_avg:.6g}{err}, U_max = {hand.u_max:.6g} "
           f"({res.elapsed_s:.1f} s)")
     for o in out["objects"]:
         print(f"  {o['object']}: Q = {o['Q']}, mean radius = {o['mean_radius']:.4g}")

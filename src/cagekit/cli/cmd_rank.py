@@ -7,6 +7,8 @@ Contract::
 prints one JSON object ``{"elapsed_s": <float>, "preset": <str>, "hands": [{"name": <str>, "actuators": <int>,
 "M_avg": <float>}, ...]}``, the hands sorted by M_avg (highest first; ties: fewer actuators first).
 ``--detail`` adds each hand's time, per-object pose counts and settings, and the process's peak memory.
+With ``--tol TOL`` each hand also has ``M_avg_err``, ``converged`` and ``tied_with`` (the hands whose intervals
+M_avg +- M_avg_err overlap its own: not ordered), and the output has ``tol``.
 """
 
 from __future__ import annotations
@@ -51,6 +53,13 @@ def register(subparsers) -> None:
                    help="resolution (default standard; with the three default cubes on two cores, measured on a "
                         "loaded machine: the Allegro 49 min and model_qf 13 min at standard, the whole library "
                         "48 min at fast; test: seconds)")
+    s.add_argument("--tol", type=float, default=None, metavar="TOL",
+                   help="refine each finger's inputs per pose until each radius is within the relative tolerance "
+                        "TOL (e.g. 0.02) and report M_avg_err and ties (cagekit.spatial.refine: round 0 from 3 inputs "
+                        "per actuator on the preset's workspace, at most 16 rounds; the deciding inputs' forces are "
+                        "step-checked). Expensive: about 8 s per workspace pose for the Allegro (4 x 4 joints), so "
+                        "use the test preset's workspace (36 poses per cube) or a small one. Default: off, the "
+                        "preset's uniform inputs")
     s.add_argument("--json", action="store_true", help="print one JSON object: {elapsed_s, preset, hands: [{name, actuators, "
                    "M_avg}, ...]}, the hands sorted by M_avg (highest first)")
     s.add_argument("--detail", action="store_true", help="with --json: per-hand times, pose counts and settings")
@@ -97,15 +106,19 @@ def run_spatial(args) -> int:
         check_figure_path(args.figure, "--figure")
     hands = [load_spatial_hand(r) for r in _hand_refs(args.hands)]
     objects = [parse_solid(o).spec for o in (args.object or DEFAULT_OBJECTS)]
+    cfg = dict(PRESETS[args.preset])
+    if args.tol is not None:
+        cfg.update(per_joint=3, tendon_inputs=3)
     for h in hands:  # every hand's peak memory, before the first is computed
-        check_spatial_memory(h, PRESETS[args.preset], preset=args.preset, source="--preset")
+        check_spatial_memory(h, cfg, preset=args.preset, source="--preset")
     t0 = time.perf_counter()
     results = []
     for h in hands:
-        r = hand_m_avg(h, objects, preset=args.preset, workspace=args.workspace)
+        r = hand_m_avg(h, objects, preset=args.preset, workspace=args.workspace, tol=args.tol)
         results.append((h, r))
         if not args.quiet:
-            print(f"cagekit: {h.name}: M_avg {r.m_avg:.4g} ({h.n_actuators} actuators, {r.elapsed_s:.1f} s)",
+            err = "" if r.m_avg_err is None else f" +- {r.m_avg_err:.2g}"
+            print(f"cagekit: {h.name}: M_avg {r.m_avg:.4g}{err} ({h.n_actuators} actuators, {r.elapsed_s:.1f} s)",
                   file=sys.stderr, flush=True)
     elapsed = time.perf_counter() - t0
     results.sort(key=lambda hr: (-hr[1].m_avg, hr[1].actuators))
@@ -114,9 +127,13 @@ def run_spatial(args) -> int:
         d = r.to_dict(detail=args.detail)
         if args.detail:
             d["underactuated"] = h.underactuated
+        if args.tol is not None:
+            d["tied_with"] = [o.name for _, o in results if o is not r and _overlap(o, r)]
         rows.append(d)
     # The preset is recorded always (report --spatial and plot spatial ranking name it).
     out = {"elapsed_s": round(elapsed, 3), "preset": args.preset, "workspace": args.workspace, "hands": rows}
+    if args.tol is not None:
+        out["tol"] = args.tol
     if args.detail:
         out["peak_rss_mb"] = round(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024, 1)
         out["objects"] = objects
@@ -133,7 +150,13 @@ def run_spatial(args) -> int:
         return 0
     w = max(len(r["name"]) for r in rows)
     print(f"spatial ranking ({args.preset}, {', '.join(objects)}; {elapsed:.1f} s)")
-    print(f"  {'hand':<{w}}  {'actuators':>9}  {'M_avg':>10}")
+    print(f"  {'hand':<{w}}  {'actuators':>9}  {'M_avg':>10}" + ("  +- err      tied with" if args.tol else ""))
     for r in rows:
-        print(f"  {r['name']:<{w}}  {r['actuators']:>9}  {r['M_avg']:>10.4g}")
+        extra = (f"  {r['M_avg_err']:<9.2g}  {', '.join(r['tied_with']) or '-'}" if args.tol is not None else "")
+        print(f"  {r['name']:<{w}}  {r['actuators']:>9}  {r['M_avg']:>10.4g}{extra}")
     return 0
+
+
+def _overlap(a, b) -> bool:
+    """The intervals M_avg +- M_avg_err of two hand results overlap (the hands are tied, not ordered)."""
+    return abs(a.m_avg - b.m_avg) <= a.m_avg_err + b.m_avg_err

@@ -30,7 +30,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from cagekit.spatial.minkowski import clean_set, coupled_sets, minkowski_radius, pose_sets
+from cagekit.spatial.minkowski import coupled_sets, field_radii, minkowski_radius, pose_sets
 
 __all__ = ["minkowski_radius", "pose_sets", "coupled_sets", "field_radii", "ObjectResult", "HandResult",
            "rank_hands", "hand_m_avg", "check_spatial_memory", "DEFAULT_OBJECTS", "WORKSPACES"]
@@ -40,23 +40,6 @@ __all__ = ["minkowski_radius", "pose_sets", "coupled_sets", "field_radii", "Obje
 DEFAULT_OBJECTS = ("cube:side=0.3", "cube:side=0.55", "cube:side=0.8")
 #: The workspace choices: "fixed" (the same for every hand, the default) or "palm" (sized to the hand's palm).
 WORKSPACES = ("fixed", "palm")
-
-
-def field_radii(field) -> np.ndarray:
-    """(P,) manipulability radius at every workspace pose: NaN where undefined (the object overlaps the
-    palm or an open finger), 0 where no finger reaches it."""
-    grads = field.finger_gradients
-    groups = getattr(field.hand, "shared_inputs", ())
-    r = np.full(field.workspace.size, np.nan)
-    r[field.defined[:, 0]] = 0.0
-    for p in np.flatnonzero(field.valid):
-        if groups:
-            raw = [g[:, p] for g in grads]
-            sets = [clean_set(x) for x in coupled_sets(raw, field.finger_inputs, groups)]
-        else:
-            sets = pose_sets(grads, p)
-        r[p] = 0.0 if any(len(s) == 0 for s in sets) else minkowski_radius(sets)
-    return r
 
 
 @dataclass(frozen=True, eq=False)
@@ -86,6 +69,11 @@ class ObjectResult:
         Poses where the object overlaps neither the palm nor an open finger.
     m_avg_defined : float
         Mean radius over the ``defined`` poses (the definition before 2026-12).
+    m_avg_err : float or None
+        With ``tol`` (:func:`hand_m_avg`): the error estimate of the refined M_avg
+        (:func:`cagekit.spatial.refine.refined_object`); None for the uniform grid.
+    refined : dict or None
+        With ``tol``: the refinement's summary (:meth:`~cagekit.spatial.refine.RefinedObject.to_dict`).
     """
 
     object: str
@@ -99,13 +87,19 @@ class ObjectResult:
     positive: int = 0
     defined: int = 0
     m_avg_defined: float = 0.0
+    m_avg_err: float | None = None
+    refined: dict | None = None
 
     def to_dict(self) -> dict:
-        """JSON-ready summary (without the radius array)."""
-        return {"object": self.object, "poses": self.Q, "defined_poses": self.defined, "reached_poses": self.reached,
-                "all_fingers_reach": self.all_reach, "positive_radius": self.positive, "M_avg": self.m_avg,
-                "M_avg_defined": self.m_avg_defined,
-                "energy_s": round(self.energy_s, 3), "metric_s": round(self.metric_s, 3)}
+        """JSON-ready summary (without the radius array); ``M_avg_err`` and ``refined`` with ``tol``."""
+        d = {"object": self.object, "poses": self.Q, "defined_poses": self.defined, "reached_poses": self.reached,
+             "all_fingers_reach": self.all_reach, "positive_radius": self.positive, "M_avg": self.m_avg,
+             "M_avg_defined": self.m_avg_defined,
+             "energy_s": round(self.energy_s, 3), "metric_s": round(self.metric_s, 3)}
+        if self.m_avg_err is not None:
+            d["M_avg_err"] = self.m_avg_err
+            d["refined"] = self.refined
+        return d
 
 
 @dataclass(frozen=True, eq=False)
@@ -127,6 +121,10 @@ class HandResult:
         The resolution used (preset and overrides, stencil step ``h``, joint grids, objects).
     u_max : float
         The hand's U_max (the most energy its motors can store).
+    m_avg_err : float or None
+        With ``tol``: the mean of the objects' error estimates (the errors add, then divide); None otherwise.
+    converged : bool or None
+        With ``tol``: every pose of every object met its stopping rule.
     """
 
     name: str
@@ -136,10 +134,15 @@ class HandResult:
     elapsed_s: float
     settings: dict = field(default_factory=dict)
     u_max: float = float("nan")
+    m_avg_err: float | None = None
+    converged: bool | None = None
 
     def to_dict(self, detail: bool = False) -> dict:
-        """JSON-ready summary; ``detail`` adds U_max, timings, the objects and the settings."""
+        """JSON-ready summary; ``detail`` adds U_max, timings, the objects and the settings; ``M_avg_err`` and
+        ``converged`` with ``tol``."""
         d = {"name": self.name, "actuators": self.actuators, "M_avg": self.m_avg}
+        if self.m_avg_err is not None:
+            d.update({"M_avg_err": self.m_avg_err, "converged": self.converged})
         if detail:
             d.update({"U_max": self.u_max, "elapsed_s": round(self.elapsed_s, 3),
                       "objects": [o.to_dict() for o in self.objects], "settings": self.settings})
@@ -196,7 +199,8 @@ def check_spatial_memory(hand, cfg: dict, sizes=None, *, preset: str = "standard
 
 
 def hand_m_avg(hand, objects=DEFAULT_OBJECTS, *, preset: str = "standard", h: float = 0.025, progress=None,
-               workspace: str = "fixed", **overrides) -> HandResult:
+               workspace: str = "fixed", tol: float | None = None, start_per_joint: int = 3,
+               max_rounds: int = 16, **overrides) -> HandResult:
     """M_avg of one spatial hand over the workspace and the objects (module docstring).
 
     Parameters
@@ -213,6 +217,11 @@ def hand_m_avg(hand, objects=DEFAULT_OBJECTS, *, preset: str = "standard", h: fl
     h : float
         Translational stencil step (normalised length).
     progress : callable(hand_name, object_spec), optional
+    tol : float, optional
+        Refine the inputs per pose until each radius is within this relative tolerance and report
+        ``M_avg_err`` (:func:`cagekit.spatial.refine.refined_object`, from ``start_per_joint`` inputs per actuator,
+        at most ``max_rounds`` rounds; the preset's ``per_joint`` and ``tendon_inputs`` are then not used).
+        Default None: the preset's uniform inputs.
     **overrides
         Replace entries of the preset (``n``, ``n_orient``, ``per_joint``, ``tendon_inputs``, ``budget``).
 
@@ -236,6 +245,12 @@ def hand_m_avg(hand, objects=DEFAULT_OBJECTS, *, preset: str = "standard", h: fl
     objects = [o.spec if isinstance(o, Solid) else o for o in objects]
     cfg = dict(PRESETS[preset])
     cfg.update(overrides)
+    if tol is not None:
+        import math
+
+        if not (math.isfinite(tol) and 0 < tol < 1):
+            raise UserError(f"must be a relative tolerance between 0 and 1 (e.g. 0.02), got {tol}", source="--tol")
+        cfg.update(per_joint=int(start_per_joint), tendon_inputs=int(start_per_joint))
     t0 = time.perf_counter()
     res = []
     sizes = [default_sizes(f, cfg["budget"]) for f in hand.fingers]
@@ -245,6 +260,11 @@ def hand_m_avg(hand, objects=DEFAULT_OBJECTS, *, preset: str = "standard", h: fl
         ws = (Workspace.study(solid, n=cfg["n"], n_orient=cfg["n_orient"]) if workspace == "fixed"
               else Workspace.for_hand(hand, solid, n=cfg["n"], n_orient=cfg["n_orient"]))
         t1 = time.perf_counter()
+        if tol is not None:
+            res.append(_refined_result(hand, solid, ws, tol, cfg, h, sizes, max_rounds))
+            if progress is not None:
+                progress(hand.name, solid.spec)
+            continue
         fld = compute_spatial_field(hand, solid, ws, per_joint=cfg["per_joint"], tendon_inputs=cfg["tendon_inputs"],
                                     h=h, sizes=sizes)
         t2 = time.perf_counter()
@@ -262,8 +282,26 @@ def hand_m_avg(hand, objects=DEFAULT_OBJECTS, *, preset: str = "standard", h: fl
     m_avg = float(np.mean([o.m_avg for o in res]))
     settings = {"preset": preset, "workspace": workspace, **{k: (list(v) if isinstance(v, tuple) else v) for k, v in cfg.items()}, "h": h,
                 "joint_grids": [list(s) for s in sizes], "objects": list(objects)}
+    err = conv = None
+    if tol is not None:
+        settings.update(tol=tol, start_per_joint=int(start_per_joint), max_rounds=int(max_rounds))
+        err = float(np.mean([o.m_avg_err for o in res]))
+        conv = all(o.refined["converged"] for o in res)
     return HandResult(hand.name, hand.n_actuators, m_avg, tuple(res), time.perf_counter() - t0, settings,
-                      hand.u_max)
+                      hand.u_max, err, conv)
+
+
+def _refined_result(hand, solid, ws, tol, cfg, h, sizes, max_rounds) -> ObjectResult:
+    """One object's :class:`ObjectResult` from :func:`cagekit.spatial.refine.refined_object`."""
+    from cagekit.spatial.refine import refined_object
+
+    ref = refined_object(hand, solid, ws, tol=tol, per_joint=cfg["per_joint"], h=h, sizes=sizes,
+                         max_rounds=max_rounds)
+    r = ref.radius
+    defined = np.isfinite(r)
+    return ObjectResult(solid.spec, ref.Q, ref.m_avg, r, 0.0, ref.seconds, ref.reached, ref.all_reach,
+                        int(np.sum(r > 0)), ref.defined,
+                        float(np.nanmean(r)) if defined.any() else 0.0, ref.m_avg_err, ref.to_dict())
 
 
 def rank_hands(hands, objects=DEFAULT_OBJECTS, *, preset: str = "standard", progress=None, workspace: str = "fixed",

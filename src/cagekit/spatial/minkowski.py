@@ -20,7 +20,7 @@ import numpy as np
 
 from cagekit.metrics.ball import RANK_TOL, TOL_BALL, hull_vertices
 
-__all__ = ["minkowski_radius", "pose_sets", "coupled_sets", "clean_set"]
+__all__ = ["minkowski_radius", "pose_sets", "coupled_sets", "clean_set", "field_radii"]
 
 
 def _rank(X: np.ndarray) -> int:
@@ -182,3 +182,20 @@ def clean_set(x: np.ndarray) -> np.ndarray:
         scale = max(np.abs(x).max(), 1e-300)
         x = np.unique(np.round(x / scale, 12), axis=0) * scale
     return x
+
+
+def field_radii(field) -> np.ndarray:
+    """(P,) manipulability radius at every workspace pose: NaN where undefined (the object overlaps the
+    palm or an open finger), 0 where no finger reaches it."""
+    grads = field.finger_gradients
+    groups = getattr(field.hand, "shared_inputs", ())
+    r = np.full(field.workspace.size, np.nan)
+    r[field.defined[:, 0]] = 0.0
+    for p in np.flatnonzero(field.valid):
+        if groups:
+            raw = [g[:, p] for g in grads]
+            sets = [clean_set(x) for x in coupled_sets(raw, field.finger_inputs, groups)]
+        else:
+            sets = pose_sets(grads, p)
+        r[p] = 0.0 if any(len(s) == 0 for s in sets) else minkowski_radius(sets)
+    return r

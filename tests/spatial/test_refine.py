@@ -1,0 +1,121 @@
+"""The spatial per-pose refinement (cagekit.spatial.refine) against brute-force uniform grids, the field, and its rules."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from cagekit.spatial.engine import default_sizes
+from cagekit.spatial.field import Workspace, compute_spatial_field
+from cagekit.spatial.handfile import load_spatial_hand
+from cagekit.spatial.minkowski import field_radii
+from cagekit.spatial.objects import parse_solid
+from cagekit.spatial.refine import refined_object
+from cagekit.spatial.refine_pose import PoseRefiner6, resolved
+
+BUDGET = 1500  # the test preset's engine sizes
+
+
+@pytest.fixture(scope="module")
+def qf():
+    """model_qf (2 + 2 + 3 + 3 joints), the 0.3 cube, and one workspace pose of positive radius (pose 14 of the test
+    preset's study workspace)."""
+    hand = load_spatial_hand("spatial:model_qf")
+    solid = parse_solid("cube:side=0.3")
+    q = Workspace.study(solid, n=(3, 3, 2), n_orient=2).flat[14]
+    ws = Workspace(q[:1], q[1:2], q[2:3], q[None, 3:])
+    return hand, solid, ws, [default_sizes(f, BUDGET) for f in hand.fingers]
+
+
+def _checked_uniform(hand, solid, ws, sizes, per_joint):
+    """Radius of the uniform grid of ``per_joint`` inputs per actuator with its deciding inputs step-checked."""
+    fld = compute_spatial_field(hand, solid, ws, per_joint=per_joint, tendon_inputs=per_joint, sizes=sizes,
+                                independent=True)
+    pr = PoseRefiner6(fld, 0, field_radii(fld)[0], {"per_joint": per_joint, "sizes": sizes, "facets": 8, "top": 2,
+                                                    "explore": 0, "max_level": 10, "band": 0.02})
+    pr.check_deciding()
+    return float(pr.radius())
+
+
+def test_refined_radius_against_brute_force_grid(qf):
+    """From 3 inputs per actuator (9, 9, 27, 27 inputs per finger at round 0) the refinement finds at least what a uniform grid of 17 per actuator (289, 289, 4913, 4913 inputs) finds, to 1%, and not
+    more than 5% beyond it (measured: 0.1790 against 0.1749; the 9-grid gives 0.1481, the 5-grid 0.088)."""
+    hand, solid, ws, sizes = qf
+    res = refined_object(hand, solid, ws, tol=0.02, per_joint=3, sizes=sizes)
+    fine = _checked_uniform(hand, solid, ws, sizes, 17)
+    r = float(res.radius[0])
+    assert res.converged and res.radius_err[0] <= 0.02 * r
+    assert fine > 0.15
+    assert r >= 0.99 * fine, (r, fine)
+    assert r <= 1.05 * fine, (r, fine)
+    # fewer inputs than the 17-grid at every finger
+    assert np.all(res.inputs[0] < np.array([289, 289, 4913, 4913]))
+
+
+def test_stencil_forces_are_the_fields(qf):
+    """A refiner's forces of the uniform inputs are the field's own, bit for bit (independent mode)."""
+    hand, solid, ws, sizes = qf
+    fld = compute_spatial_field(hand, solid, ws, per_joint=3, tendon_inputs=3, sizes=sizes, independent=True)
+    pr = PoseRefiner6(fld, 0, 0.0, {"per_joint": 3, "sizes": sizes, "facets": 8, "top": 2, "explore": 0,
+                                    "max_level": 10})
+    for k in range(len(hand.fingers)):
+        np.testing.assert_array_equal(pr.forces(k, fld.finger_inputs[k]), fld.finger_gradients[k][:, 0])
+
+
+def test_step_rule():
+    """A smooth force or a kink within h / 8 passes; a jump within h / 2 (twice the difference) or beyond it (none
+    at h / 2) fails; NaN fails."""
+    c1 = np.array([[1.0, -2.0, 0.0, 0.5, 0.0, 3.0]])
+    assert resolved(c1, c1)[0]
+    s = 0.1  # contact onset at s h ahead of q: c2 / c1 = (1 - 2 s) / (1 - s)
+    assert resolved(c1, c1 * (1 - 2 * s) / (1 - s))[0]
+    assert not resolved(c1, 2.0 * c1)[0]
+    assert not resolved(c1, 0.0 * c1)[0]
+    assert not resolved(c1, np.full_like(c1, np.nan))[0]
+    # one component off is enough
+    c2 = c1.copy()
+    c2[0, 5] = 6.0
+    assert not resolved(c1, c2)[0]
+
+
+def test_shared_inputs_refused():
+    from cagekit.errors import UserError
+
+    hand = load_spatial_hand("spatial:model_b")
+    solid = parse_solid("cube:side=0.3")
+    with pytest.raises(UserError, match="shared"):
+        refined_object(hand, solid, Workspace.study(solid, n=(2, 2, 1), n_orient=1), tol=0.02)
+
+
+def test_metric_cli_tol(capsys):
+    """``cagekit metric spatial:... --tol`` reports M_avg_err and per-object errors; bad --tol exits 2."""
+    import json
+
+    from cagekit.cli.main import main
+
+    assert main(["metric", "spatial:model_qf", "--object", "cube:side=0.3", "--preset", "test", "--tol", "0.05",
+                 "--json", "--quiet"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["tol"] == 0.05 and out["M_avg_err"] >= 0 and isinstance(out["converged"], bool)
+    o = out["objects"][0]
+    assert o["mean_radius"] == out["M_avg"] and o["mean_radius_err"] == out["M_avg_err"]
+    assert 0 < out["M_avg"] < 0.1
+    assert main(["metric", "spatial:model_qf", "--object", "cube:side=0.3", "--preset", "test", "--tol", "2",
+                 "--json", "--quiet"]) == 2
+
+
+def test_rank_cli_tol_ties(capsys):
+    """``cagekit rank spatial --tol``: each hand's M_avg_err, and ties only where the intervals overlap."""
+    import json
+
+    from cagekit.cli.main import main
+
+    assert main(["rank", "spatial", "--hands", "t42f", "model_qf", "t42", "--object", "cube:side=0.3", "--preset",
+                 "test", "--tol", "0.05", "--json", "--quiet"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    rows = {r["name"]: r for r in out["hands"]}
+    assert out["tol"] == 0.05 and out["hands"][0]["name"] == "model_qf"
+    assert rows["model_qf"]["M_avg"] > rows["model_qf"]["M_avg_err"] > 0 or rows["model_qf"]["M_avg_err"] == 0
+    # the two T42-like hands have no pose of positive radius: 0 +- 0, tied with each other, not with model_qf
+    assert rows["t42"]["M_avg"] == rows["t42f"]["M_avg"] == 0.0
+    assert rows["t42"]["tied_with"] == ["t42f"] and rows["model_qf"]["tied_with"] == []
