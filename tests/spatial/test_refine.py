@@ -78,13 +78,23 @@ def test_step_rule():
     assert not resolved(c1, c2)[0]
 
 
-def test_shared_inputs_refused():
-    from cagekit.errors import UserError
-
+def test_shared_inputs_round0_is_coupled_sets():
+    """The Model B's shared spread input is one summand (inputs (v, the two fingers' other joints)): at round 0 its
+    radius is field_radii's (coupled_sets: the union over v of the sums), at the test workspace's two positive
+    poses of the 0.3 cube."""
     hand = load_spatial_hand("spatial:model_b")
     solid = parse_solid("cube:side=0.3")
-    with pytest.raises(UserError, match="shared"):
-        refined_object(hand, solid, Workspace.study(solid, n=(2, 2, 1), n_orient=1), tol=0.02)
+    ws = Workspace.study(solid, n=(3, 3, 2), n_orient=2)
+    sizes = [default_sizes(f, BUDGET) for f in hand.fingers]
+    fld = compute_spatial_field(hand, solid, ws, per_joint=3, tendon_inputs=3, sizes=sizes, independent=True)
+    r = field_radii(fld)
+    pos = np.flatnonzero(r > 0)
+    assert len(pos) == 2
+    for p in pos:
+        pr = PoseRefiner6(fld, int(p), r[p], {"per_joint": 3, "sizes": sizes, "facets": 8, "top": 2, "explore": 0,
+                                              "max_level": 10})
+        assert [len(s) for s in pr.sets] == [3 ** 5, 27, 27]
+        assert abs(float(pr.radius()) - r[p]) <= 1e-9 * r[p]
 
 
 def test_metric_cli_tol(capsys):

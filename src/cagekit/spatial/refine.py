@@ -44,8 +44,10 @@ whole radius of 0.375 came from jump inputs).  It costs 12 more evaluations per 
 has no spatial program yet); :func:`verify_radius` re-evaluates a pose's deciding inputs with the reference solver
 (DH fingers) for checks.  A pose that has not met its rule after ``max_rounds`` keeps the window estimate, which
 for a radius still rising is not a bound (it is reported: ``converged``, ``n_unconverged``).  Hands with inputs
-shared between fingers (the Model B) are refused: the shared set point couples the fingers' sets, which are
-then not a Minkowski sum of per-finger lists.
+shared between fingers (the Model B's spread joints) are refined as one summand per group
+(:class:`~cagekit.spatial.refine_pose.Summand`: inputs (v, the members' other actuators), force the members' sum),
+whose set is the union over v of the sums, as :func:`~cagekit.spatial.minkowski.coupled_sets` forms it for a
+uniform field.
 """
 
 from __future__ import annotations
@@ -55,7 +57,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from cagekit.spatial.refine_pose import FACETS, STEP_REL, PoseRefiner6, resolved, verify_radius
+from cagekit.spatial.refine_pose import FACETS, STEP_REL, PoseRefiner6, resolved, summands, verify_radius
 
 __all__ = ["RefinedObject", "refined_object", "PoseRefiner6", "resolved", "verify_radius", "FACETS", "GROWTH", "WINDOW",
            "STEP_REL"]
@@ -87,7 +89,8 @@ class RefinedObject:
     evaluations : int
         Engine evaluations of the refinement (input x stencil pose), beyond round 0's field.
     inputs : (P, m) int
-        Inputs per finger at each pose at the end.
+        Inputs per summand (:func:`~cagekit.spatial.refine_pose.summands`: the shared-input groups, then the other
+        fingers) at each pose at the end.
     seconds : float
     defined, reached, all_reach : int
         Poses clear of the palm and the open fingers; of those, some finger reaches; every finger reaches
@@ -139,7 +142,7 @@ def refined_object(hand, solid, workspace, *, tol: float = 0.02, per_joint: int 
 
     Parameters
     ----------
-    hand : SpatialHand (no inputs shared between fingers)
+    hand : SpatialHand
     solid : Solid
     workspace : Workspace
     tol : float
@@ -165,9 +168,6 @@ def refined_object(hand, solid, workspace, *, tol: float = 0.02, per_joint: int 
         raise UserError(f"the tolerance must be > 0, got {tol!r}", source="--tol")
     if int(per_joint) != per_joint or per_joint < 2:
         raise UserError(f"inputs per actuator must be an integer >= 2, got {per_joint!r}", source="per_joint")
-    if getattr(hand, "shared_inputs", ()):
-        raise UserError(f"{hand.name}: inputs shared between fingers are not refined (its sets are not a Minkowski "
-                        "sum of per-finger lists); use the uniform M_avg", source="hand")
     fld = compute_spatial_field(hand, solid, workspace, per_joint=int(per_joint), tendon_inputs=int(per_joint), h=h,
                                 sizes=sizes, independent=True)
     r0 = field_radii(fld)
@@ -179,7 +179,7 @@ def refined_object(hand, solid, workspace, *, tol: float = 0.02, per_joint: int 
     live = [int(p) for p in valid if all(np.all(np.isfinite(g[:, p])) for g in grads)]
     r, err = r0.copy(), np.where(np.isnan(r0), np.nan, 0.0)
     rounds = np.zeros(P, dtype=np.int64)
-    inputs = np.tile(np.array([len(x) for x in fld.finger_inputs], dtype=np.int64), (P, 1))
+    inputs = np.tile(np.array([int(per_joint) ** len(sm.lo) for sm in summands(hand)], dtype=np.int64), (P, 1))
     mean0 = float(np.mean(r0[valid])) if len(valid) else 0.0
     opts = {"per_joint": int(per_joint), "sizes": sizes, "facets": int(facets), "top": int(top),
             "explore": int(explore), "max_level": int(max_level), "check": bool(check), "band": float(tol)}

@@ -4,11 +4,13 @@ forces on the pose's stencil, the step check of the inputs that decide the radiu
 
 from __future__ import annotations
 
+import itertools
+
 import numpy as np
 
 from cagekit.metrics.adaptive_lattice import LMAX, FingerSet
 
-__all__ = ["PoseRefiner6", "resolved", "verify_radius", "FACETS", "STEP_REL", "EXPLORE_LEVEL"]
+__all__ = ["PoseRefiner6", "Summand", "summands", "resolved", "verify_radius", "FACETS", "STEP_REL", "EXPLORE_LEVEL"]
 
 #: Nearest facets of the inner hull whose supporters are refined per round.
 FACETS = 8
@@ -18,9 +20,69 @@ STEP_REL = 0.25
 EXPLORE_LEVEL = 6
 
 
+class Summand:
+    """One summand of the hand's Minkowski sum: one finger, or a group of fingers whose joints share one actuator
+    (:attr:`~cagekit.spatial.model.SpatialHand.shared_inputs`), whose set is the union over the shared set point v
+    of the sums of the fingers' sets at v.  Its inputs: (v, then each member's other actuators in order) for a
+    group, the finger's own for one finger.
+
+    Attributes
+    ----------
+    fingers : tuple of int
+    maps : tuple of (n_k,) int
+        For each member, the positions in the summand's input of that finger's actuators.
+    lo, hi : (n,) float
+    """
+
+    def __init__(self, hand, members):
+        fingers = [hand.fingers[k] for k, _ in members]
+        if len(members) == 1:
+            k, _ = members[0]
+            f = fingers[0]
+            self.fingers, self.maps = (k,), (np.arange(f.n_actuators),)
+            self.lo, self.hi = np.asarray(f.input_lo, dtype=float), np.asarray(f.input_hi, dtype=float)
+            return
+        from cagekit.errors import UserError
+
+        (k0, j0), f0 = members[0], fingers[0]
+        rng = (f0.input_lo[j0], f0.input_hi[j0])
+        lo, hi, maps = [rng[0]], [rng[1]], []
+        for (k, j), f in zip(members, fingers):
+            if f.coupling is not None or not np.allclose((f.input_lo[j], f.input_hi[j]), rng, atol=1e-12):
+                raise UserError(f"{hand.name}: the shared input of fingers {[m[0] for m in members]} is refined only "
+                                "between fully actuated fingers over one joint range", source="hand")
+            m = np.empty(f.n_actuators, dtype=np.int64)
+            for a in range(f.n_actuators):
+                if a == j:
+                    m[a] = 0
+                else:
+                    m[a] = len(lo)
+                    lo.append(f.input_lo[a])
+                    hi.append(f.input_hi[a])
+            maps.append(m)
+        self.fingers, self.maps = tuple(k for k, _ in members), tuple(maps)
+        self.lo, self.hi = np.array(lo, dtype=float), np.array(hi, dtype=float)
+
+    def split(self, theta: np.ndarray) -> list[np.ndarray]:
+        """Each member's inputs (S, n_k) of summand inputs ``theta`` (S, n)."""
+        return [np.ascontiguousarray(theta[:, m]) for m in self.maps]
+
+
+def summands(hand) -> list[Summand]:
+    """The summands of ``hand``'s Minkowski sum: each group of :attr:`shared_inputs`, then every other finger."""
+    groups = [tuple(tuple(int(x) for x in m) for m in g) for g in getattr(hand, "shared_inputs", ())]
+    used = {k for g in groups for k, _ in g}
+    if len(used) != sum(len(g) for g in groups):
+        from cagekit.errors import UserError
+
+        raise UserError(f"{hand.name}: a finger in two shared inputs is not refined", source="hand")
+    return [Summand(hand, g) for g in groups] + [Summand(hand, [(k, None)]) for k in range(len(hand.fingers))
+                                                 if k not in used]
+
+
 class PoseRefiner6:
-    """Per-pose state of the spatial refinement: each finger's inputs (a lattice) and their 6-D forces, the radii by
-    round.
+    """Per-pose state of the spatial refinement: each summand's inputs (a lattice, :class:`Summand`: a finger, or the
+    fingers sharing an actuator) and their 6-D forces, the radii by round.
 
     Parameters
     ----------
@@ -41,9 +103,17 @@ class PoseRefiner6:
         self.defined = field.defined[p:p + 1]
         grads = field.finger_gradients
         pj = int(opts["per_joint"])
-        self.sets = [FingerSet(f.input_lo, f.input_hi, pj, field.finger_inputs[k], grads[k][:, p],
-                               np.zeros((len(field.finger_inputs[k]), 1, 1)))  # no joint points: no caging radius
-                     for k, f in enumerate(self.hand.fingers)]
+        self.summands = summands(self.hand)
+        self.sets, self.parts = [], []  # per summand: its lattice, and each member's forces (S, 6)
+        for sm in self.summands:
+            idx = np.array(list(itertools.product(range(pj), repeat=len(sm.lo))), dtype=np.int64).reshape(-1, len(sm.lo))
+            theta0 = np.array(list(itertools.product(*[np.linspace(a, b, pj) for a, b in zip(sm.lo, sm.hi)])))
+            # each member's uniform input of the field (its C-order product grid of pj per actuator)
+            parts = [grads[k][np.ravel_multi_index(tuple(idx[:, m].T), (pj,) * len(m)), p]
+                     for k, m in zip(sm.fingers, sm.maps)]
+            self.parts.append(parts)
+            self.sets.append(FingerSet(sm.lo, sm.hi, pj, theta0, np.sum(parts, axis=0),
+                                       np.zeros((len(theta0), 1, 1))))  # no joint points: no caging radius
         self.r = [float(r0)]
         self.evaluated = 0
         self.checked = 0  # inputs step-checked (step_check)
@@ -116,8 +186,10 @@ class PoseRefiner6:
                             new[t] = max(new.get(t, 0), L - 1)
             if new:
                 ms = np.array(list(new), dtype=np.int64).reshape(-1, S.n)
-                g = self.forces(k, S.value(ms))
-                S.add(ms, np.array(list(new.values())), g, np.zeros((len(ms), 1, 1)))
+                sm = self.summands[k]
+                parts = [self.forces(f, th) for f, th in zip(sm.fingers, sm.split(S.value(ms)))]
+                self.parts[k] = [np.vstack([a, b]) for a, b in zip(self.parts[k], parts)]
+                S.add(ms, np.array(list(new.values())), np.sum(parts, axis=0), np.zeros((len(ms), 1, 1)))
         if self.opts.get("check", True):
             self.check_deciding()
             r = float(self.radius())
@@ -128,27 +200,32 @@ class PoseRefiner6:
 
     # --- the step check --------------------------------------------------------------------------
     def step_check(self, k: int, idx: np.ndarray) -> np.ndarray:
-        """Whether finger k's inputs ``idx`` have a force the stencil resolves (:mod:`cagekit.spatial.refine`, "Energy jumps"):
-        their central differences at h/2 agree with those at h within :data:`STEP_REL` per component (plus
-        1e-9 of the largest); the others' forces are set to 0 (no force at the pose).  Marks them checked."""
+        """Whether summand k's inputs ``idx`` have forces the stencil resolves (:mod:`cagekit.spatial.refine`, "Energy
+        jumps"), per member finger: its central differences at h/2 agree with those at h within :data:`STEP_REL`
+        per component (plus 1e-9 of the largest); a member's force that does not is set to 0 (no force at the
+        pose), and the summand's force is the sum of the rest.  Marks the inputs checked; returns (len(idx),) bool,
+        every member resolved."""
         from cagekit.energy.gradients import gradient6
         from cagekit.spatial.engine import finger_energy
         from cagekit.spatial.field import stencil_poses
 
-        S = self.sets[k]
+        S, sm = self.sets[k], self.summands[k]
         if self._half is None:
             self._half = stencil_poses(self.field.workspace.flat[self.p:self.p + 1], 0.5 * self.field.h,
                                        self.solid.radius)[0]
         sizes = self.opts.get("sizes")
-        E, _ = finger_energy(self.hand.fingers[k], self.solid, self._half, np.ascontiguousarray(S.theta[idx]),
-                             sizes=None if sizes is None else sizes[k], independent=True)
-        self.evaluated += E.size
-        c2 = gradient6(E[:, None, :], self.defined, 0.5 * self.field.h)[:, 0, :]
-        ok = resolved(S.forces[idx], c2)
-        bad = idx[~ok]
-        S.forces[bad] = 0.0
+        ok = np.ones(len(idx), dtype=bool)
+        for m, (f, th) in enumerate(zip(sm.fingers, sm.split(S.theta[idx]))):
+            E, _ = finger_energy(self.hand.fingers[f], self.solid, self._half, th,
+                                 sizes=None if sizes is None else sizes[f], independent=True)
+            self.evaluated += E.size
+            c2 = gradient6(E[:, None, :], self.defined, 0.5 * self.field.h)[:, 0, :]
+            good = resolved(self.parts[k][m][idx], c2)
+            self.parts[k][m][idx[~good]] = 0.0
+            ok &= good
+        S.forces[idx] = np.sum([part[idx] for part in self.parts[k]], axis=0)
         S.exact[idx] = True
-        self.jumps += len(bad)
+        self.jumps += int(np.sum(~ok))
         self.checked += len(idx)
         return ok
 
@@ -210,7 +287,10 @@ def verify_radius(pr: PoseRefiner6, facets: int = FACETS, band: float = 0.01) ->
             need = np.flatnonzero(within(S.forces, normals, band * r) & ~exact[k])
             if len(need):
                 todo = True
-                S.forces[need] = pr.forces(k, S.theta[need], "reference")
+                sm = pr.summands[k]
+                for m, (f, th) in enumerate(zip(sm.fingers, sm.split(S.theta[need]))):
+                    pr.parts[k][m][need] = pr.forces(f, th, "reference")
+                S.forces[need] = np.sum([part[need] for part in pr.parts[k]], axis=0)
                 exact[k][need] = True
         if not todo:
             return float(r)
