@@ -26,9 +26,14 @@ __all__ = ["polish_energy"]
 
 #: Starts closer than this (rad or length units, max norm) to an earlier start are dropped.
 SEED_GAP = 1e-3
+#: The coarse component seeds (:func:`_component_seeds`): points per joint of the coarse grid by joint count (the
+#: reference solver's is (721,), (181, 91), (61, 41, 41)), and the starts taken from it.
+COARSE = {1: (61,), 2: (31, 21), 3: (13, 11, 11)}
+COARSE_STARTS = 3
 
 
-def polish_energy(finger, shape, poses, setpoints, energy, displaced) -> tuple[np.ndarray, np.ndarray]:
+def polish_energy(finger, shape, poses, setpoints, energy, displaced, *, coarse: bool = True
+                  ) -> tuple[np.ndarray, np.ndarray]:
     """Polished energies and configurations of engine answers.
 
     Parameters
@@ -42,6 +47,10 @@ def polish_energy(finger, shape, poses, setpoints, energy, displaced) -> tuple[n
     energy, displaced : (S, P) and (S, P, n) float
         The engine's answers (:func:`cagekit.energy.fast.finger_energy`); NaN entries (invalid poses) and zero
         energies (no contact: already exact) are returned unchanged.
+    coarse : bool
+        Also start from the best cells of the open configuration's component on a coarse joint grid
+        (:func:`_component_seeds`; the reference solver's global pass on a grid 6-30x coarser): the contact
+        basins the engine's closing moves and their neighbours miss.  Default True.
 
     Returns
     -------
@@ -73,12 +82,18 @@ def polish_energy(finger, shape, poses, setpoints, energy, displaced) -> tuple[n
             # approx_derivative machinery cost more than the gaps themselves
             cons = [{"type": "ineq", "fun": prob.gaps, "jac": lambda a, pr=prob, t=th: _gap_jacobian(pr, a, t)}]
             best = float(a0 @ w)
-            for seed in _seeds(a0, th, engine_alpha[i], p):
+            starts = [(s, False) for s in _seeds(a0, th, engine_alpha[i], p)]
+            if coarse:
+                starts += [(s, True) for s in _component_seeds(finger, shape, poses[p], th, starts)]
+            for seed, in_component in starts:
                 res = optimize.minimize(lambda a: -float(a @ w), seed, jac=lambda a: -w, method="SLSQP",
                                         bounds=bounds, constraints=cons, options={"ftol": 1e-12, "maxiter": 200})
                 a = np.clip(res.x, lo, th)
                 val = float(a @ w)
-                if val > best + 1e-15 and prob.gap(a) >= -1e-7 and (prob.path_free(a0, a) or prob.path_free(lo, a)):
+                # admissible: joined to the engine's alpha or the open configuration, or (a component seed) to its
+                # seed, by a collision-free straight motion
+                if val > best + 1e-15 and prob.gap(a) >= -1e-7 and (prob.path_free(a0, a) or prob.path_free(lo, a)
+                                                                    or (in_component and prob.path_free(seed, a))):
                     best, D[i, p] = val, a
             E[i, p] = min(E[i, p], max(0.0, float(w @ th) - best))
     return E, D
@@ -100,6 +115,30 @@ def _gap_jacobian(prob, a, theta) -> np.ndarray:
 
 
 _EPS_STEP = float(np.finfo(float).eps) ** 0.5
+
+
+def _component_seeds(finger, shape, pose, theta, starts) -> list[np.ndarray]:
+    """Up to :data:`COARSE_STARTS` starts from the open configuration's component of the free cells of a coarse grid
+    inside [lo, theta] (:func:`cagekit.energy.reference.open_component`, the set point inserted on each axis): its
+    best cells, spread 3 cells apart, each farther than :data:`SEED_GAP` from the other starts."""
+    from cagekit.energy.refprogram import coarse_axes_through, spread_seeds
+    from cagekit.energy.reference import open_component
+
+    n = finger.n_joints
+    axes = coarse_axes_through(finger.lo, finger.hi, theta, COARSE.get(n, (9,) * n))
+    mesh = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1)
+    below = np.all(mesh <= theta + 1e-12, axis=-1)
+    comp = open_component(finger, shape, pose, axes, mesh, below)
+    cand = np.argwhere(comp & below)
+    if len(cand) == 0:
+        return []
+    order = np.argsort(-(mesh[tuple(cand.T)] * finger.weights).sum(-1), kind="stable")
+    out = []
+    for c in spread_seeds(cand, order, COARSE_STARTS):
+        s = mesh[tuple(c)]
+        if all(np.max(np.abs(s - u)) >= SEED_GAP for u, _ in starts):
+            out.append(s)
+    return out
 
 
 def _seeds(a0, theta, alphas, p):
