@@ -129,3 +129,23 @@ def test_rank_cli_tol_ties(capsys):
     # the two T42-like hands have no pose of positive radius: 0 +- 0, tied with each other, not with model_qf
     assert rows["t42"]["M_avg"] == rows["t42f"]["M_avg"] == 0.0
     assert rows["t42"]["tied_with"] == ["t42f"] and rows["model_qf"]["tied_with"] == []
+
+
+def test_ranking_figure_error_bars_and_ties():
+    """With M_avg_err the ranked chart draws error bars and hatches a hand tied with the one before it."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from cagekit.plotting.spatial import ranking_figure
+
+    rows = [{"name": "a", "actuators": 4, "M_avg": 0.10, "M_avg_err": 0.01},
+            {"name": "b", "actuators": 5, "M_avg": 0.095, "M_avg_err": 0.01},  # overlaps a: tied
+            {"name": "c", "actuators": 6, "M_avg": 0.02, "M_avg_err": 0.001}]
+    fig = ranking_figure(rows, preset="test")
+    ranked = fig.axes[1]
+    bars = [p for p in ranked.patches if p.get_height() > 0]
+    assert [bool(b.get_hatch()) for b in bars[:3]] == [False, True, False]
+    from matplotlib.container import BarContainer
+
+    bar = next(c for c in ranked.containers if isinstance(c, BarContainer))
+    assert bar.errorbar is not None and len(bar.errorbar.lines[2][0].get_segments()) == 3

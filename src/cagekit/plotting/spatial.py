@@ -157,8 +157,9 @@ def slices_figure(field, input_index, *, orientation: int = 0, vmax=None, title=
 
 def ranking_figure(results, *, title=None, preset=None):
     """Two bar charts: hands sorted by actuator count, and ranked by M_avg (best first).  ``results`` are
-    dicts with name, actuators, M_avg and optionally underactuated; ``preset`` (the resolution preset of the
-    ranking, or None when unknown) goes into the default title."""
+    dicts with name, actuators, M_avg and optionally underactuated and M_avg_err (``rank spatial --tol``: drawn as
+    error bars, and the ranked chart's hands tied with the one before them, intervals overlapping, hatched);
+    ``preset`` (the resolution preset of the ranking, or None when unknown) goes into the default title."""
     if title is None:
         title = "Spatial hands: 6-D manipulability M_avg, " + (f"preset {preset}" if preset else "preset not recorded")
     plt = _mpl()
@@ -166,13 +167,20 @@ def ranking_figure(results, *, title=None, preset=None):
 
     res = list(results)
     fig, axes = plt.subplots(1, 2, figsize=(12, 4.6), layout="constrained")
-    top = max([r["M_avg"] for r in res] + [1e-12])
+    top = max([r["M_avg"] + (r.get("M_avg_err") or 0.0) for r in res] + [1e-12])
+    errs = any(r.get("M_avg_err") is not None for r in res)
     for ax, key, label in ((axes[0], lambda r: (r["actuators"], r["M_avg"]), "sorted by actuator count"),
                            (axes[1], lambda r: (-r["M_avg"], r["actuators"]), "ranked by M_avg")):
         rs = sorted(res, key=key)
         vals = [r["M_avg"] for r in rs]
         colors = ["tab:green" if r.get("underactuated") else "tab:blue" for r in rs]
-        ax.bar(range(len(rs)), vals, color=colors)
+        yerr = [r.get("M_avg_err") or 0.0 for r in rs] if errs else None
+        bars = ax.bar(range(len(rs)), vals, color=colors, yerr=yerr, capsize=3 if errs else 0)
+        if errs and label == "ranked by M_avg":
+            for i in range(1, len(rs)):  # tied with the one before: not ordered against it
+                a, b = rs[i - 1], rs[i]
+                if abs(a["M_avg"] - b["M_avg"]) <= (a.get("M_avg_err") or 0.0) + (b.get("M_avg_err") or 0.0):
+                    bars[i].set_hatch("//")
         ax.set_xticks(range(len(rs)), [f"{r['name']} ({r['actuators']})" for r in rs], rotation=40, ha="right",
                       fontsize=8)
         ax.set_ylabel("M_avg (mean 6-D ball radius)")
@@ -180,8 +188,10 @@ def ranking_figure(results, *, title=None, preset=None):
         ax.set_title(label)
         for i, v in enumerate(vals):
             ax.text(i, v + 0.01 * top, f"{v:.2g}", ha="center", va="bottom", fontsize=7, rotation=90)
-    axes[1].legend(handles=[Patch(color="tab:blue", label="fully actuated"),
-                            Patch(color="tab:green", label="under-actuated")], fontsize=8)
+    handles = [Patch(color="tab:blue", label="fully actuated"), Patch(color="tab:green", label="under-actuated")]
+    if errs:
+        handles.append(Patch(facecolor="white", edgecolor="black", hatch="//", label="tied with the hand before"))
+    axes[1].legend(handles=handles, fontsize=8)
     fig.suptitle(title)
     return fig
 
