@@ -57,6 +57,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from cagekit.metrics.adaptive import _changes
 from cagekit.spatial.refine_pose import FACETS, STEP_REL, PoseRefiner6, resolved, summands, verify_radius
 
 __all__ = ["RefinedObject", "refined_object", "PoseRefiner6", "resolved", "verify_radius", "FACETS", "GROWTH", "WINDOW",
@@ -129,11 +130,6 @@ class RefinedObject:
                 "seconds": round(self.seconds, 3)}
 
 
-def _changes(h, window: int) -> float:
-    d = np.abs(np.diff(np.asarray(h, dtype=float)[-(window + 1):]))
-    return float(d.max()) if len(d) else float("inf")
-
-
 def refined_object(hand, solid, workspace, *, tol: float = 0.02, per_joint: int = 3, h: float = 0.025, sizes=None,
                    max_rounds: int = 16, min_rounds: int = WINDOW, floor: float = 0.1, facets: int = FACETS,
                    top: int = 2, explore: int = 8, max_level: int = 10, check: bool = True, progress=None,
@@ -178,13 +174,16 @@ def refined_object(hand, solid, workspace, *, tol: float = 0.02, per_joint: int 
     grads = fld.finger_gradients
     live = [int(p) for p in valid if all(np.all(np.isfinite(g[:, p])) for g in grads)]
     r, err = r0.copy(), np.where(np.isnan(r0), np.nan, 0.0)
+    err[live] = np.inf  # until a pose's window of rounds is full (max_rounds < min_rounds: unknown)
     rounds = np.zeros(P, dtype=np.int64)
     inputs = np.tile(np.array([int(per_joint) ** len(sm.lo) for sm in summands(hand)], dtype=np.int64), (P, 1))
     mean0 = float(np.mean(r0[valid])) if len(valid) else 0.0
     opts = {"per_joint": int(per_joint), "sizes": sizes, "facets": int(facets), "top": int(top),
             "explore": int(explore), "max_level": int(max_level), "check": bool(check), "band": float(tol)}
     prs = {p: PoseRefiner6(fld, p, r0[p], opts) for p in live}
+    counts = {"evaluated": 0, "checked": 0, "jumps": 0}
     bad = np.zeros(P, dtype=bool)
+    bad[live] = True
     rates: list[float] = []
     total, done, k = len(live), 0, 0
     todo = list(live)
@@ -205,19 +204,24 @@ def refined_object(hand, solid, workspace, *, tol: float = 0.02, per_joint: int 
             if e <= tol * max(pr.r[-1], floor * mean0) and not pr.incomplete:
                 bad[p] = False
                 done += 1
+                if keep_refiners is None:  # a stopped pose's inputs are not needed again
+                    for key in counts:
+                        counts[key] += getattr(pr, key)
+                    del prs[p]
             else:
                 bad[p] = True
                 still.append(p)
         todo = still
         if progress is not None:
             progress(done, total)
-    evaluations = sum(pr.evaluated for pr in prs.values())
+    for pr in prs.values():
+        for key in counts:
+            counts[key] += getattr(pr, key)
     if keep_refiners is not None:
         keep_refiners.extend(prs.values())
     m0 = float(np.nansum(r0[ok]) / Q) if Q else 0.0
     m = float(np.nansum(r[ok]) / Q) if Q else 0.0
     me = float(np.nansum(err[ok]) / Q) if Q else 0.0
-    return RefinedObject(solid.spec, Q, m, me, m0, r, err, rounds, not bad.any(), int(bad.sum()), int(evaluations),
+    return RefinedObject(solid.spec, Q, m, me, m0, r, err, rounds, not bad.any(), int(bad.sum()), counts["evaluated"],
                          inputs, float(tol), int(per_joint), time.perf_counter() - t0, int(fld.defined[:, 0].sum()),
-                         int(fld.valid.sum()), int(fld.all_reach.sum()),
-                         sum(pr.checked for pr in prs.values()), sum(pr.jumps for pr in prs.values()))
+                         int(fld.valid.sum()), int(fld.all_reach.sum()), counts["checked"], counts["jumps"])

@@ -9,6 +9,7 @@ import itertools
 import numpy as np
 
 from cagekit.metrics.adaptive_lattice import LMAX, FingerSet
+from cagekit.metrics.adaptive_pose import _top
 
 __all__ = ["PoseRefiner6", "Summand", "summands", "resolved", "verify_radius", "FACETS", "STEP_REL", "EXPLORE_LEVEL"]
 
@@ -261,13 +262,6 @@ def resolved(c1: np.ndarray, c2: np.ndarray, rel: float = None) -> np.ndarray:
     scale = max(float(np.nanmax(np.abs(c1), initial=0.0)), 1e-300)
     with np.errstate(invalid="ignore"):
         return np.all(np.abs(c2 - c1) <= rel * np.maximum(np.abs(c1), np.abs(c2)) + 1e-9 * scale, axis=1)
-
-
-def _top(F: np.ndarray, normals: np.ndarray, m: int) -> np.ndarray:
-    """Indices of the ``m`` rows of ``F`` (N, d) of largest support for each normal (k, d), merged."""
-    h = F @ normals.T
-    m = min(m, len(F))
-    return np.unique(np.argpartition(-h, m - 1, axis=0)[:m].ravel())
 
 
 def verify_radius(pr: PoseRefiner6, facets: int = FACETS, band: float = 0.01) -> float:
