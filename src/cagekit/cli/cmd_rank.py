@@ -57,8 +57,8 @@ def register(subparsers) -> None:
                    help="refine each finger's inputs per pose until each radius is within the relative tolerance "
                         "TOL (e.g. 0.02) and report M_avg_err and ties (cagekit.spatial.refine: round 0 from 3 inputs "
                         "per actuator on the preset's workspace, at most 16 rounds; the deciding inputs' forces are "
-                        "step-checked). Expensive: about 8 s per workspace pose for the Allegro (4 x 4 joints), so "
-                        "use the test preset's workspace (36 poses per cube) or a small one. Default: off, the "
+                        "step-checked). Expensive: 5-8 s per workspace pose for the Allegro (4 x 4 joints); the whole "
+                        "library at --preset test (36 poses per cube) took 18 min on two cores. Default: off, the "
                         "preset's uniform inputs")
     s.add_argument("--json", action="store_true", help="print one JSON object: {elapsed_s, preset, hands: [{name, actuators, "
                    "M_avg}, ...]}, the hands sorted by M_avg (highest first)")
@@ -108,6 +108,10 @@ def run_spatial(args) -> int:
     objects = [parse_solid(o).spec for o in (args.object or DEFAULT_OBJECTS)]
     cfg = dict(PRESETS[args.preset])
     if args.tol is not None:
+        import math
+
+        if not (math.isfinite(args.tol) and 0 < args.tol < 1):
+            raise UserError(f"must be a relative tolerance between 0 and 1 (e.g. 0.02), got {args.tol}", source="--tol")
         cfg.update(per_joint=3, tendon_inputs=3)
     for h in hands:  # every hand's peak memory, before the first is computed
         check_spatial_memory(h, cfg, preset=args.preset, source="--preset")
