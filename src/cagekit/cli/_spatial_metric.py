@@ -58,5 +58,6 @@ def run_spatial_metric(args) -> int:
     print(f"{hand.name} (spatial, {preset} preset): M_avg = {res.m_avg:.6g}{err}, U_max = {hand.u_max:.6g} "
           f"({res.elapsed_s:.1f} s)")
     for o in out["objects"]:
-        print(f"  {o['object']}: Q = {o['Q']}, mean radius = {o['mean_radius']:.4g}")
+        oe = f" +- {o['mean_radius_err']:.2g}{'' if o['converged'] else ' (not converged)'}" if args.tol is not None else ""
+        print(f"  {o['object']}: Q = {o['Q']}, mean radius = {o['mean_radius']:.4g}{oe}")
     return 0
