@@ -39,6 +39,12 @@ checked inputs decide the radius.  The check changes the metric's definition, an
 uniform M_avg of its own round 0 (model_qf, cube 0.3, the test workspace: 0.0100 against 0.0145, one pose whose
 whole radius of 0.375 came from jump inputs).  It costs 12 more evaluations per checked input.
 
+**Measured not honest on 4-joint fingers.**  At an Allegro pose the refined radius (0.209 +- 0.004, "converged")
+was exceeded by brute-force uniform grids with the same check (0.225 and 0.236 at 9 and 11 inputs per joint), and
+more search (``explore=64``, ``top=6``, a start of 5 per actuator) raised it to 0.236-0.324: the search does not
+find the deciding inputs of four-joint fingers and the window estimate does not see it (docs/design.md).  On
+model_qf (2- and 3-joint fingers) the refined radius is within 1-2.3% above a 17-per-actuator grid (tested).
+
 **What is not covered.**  The spatial engine's energies are up to ~1% of U_max from the reference solver
 (tests/spatial) and no continuous polish verifies them here (the planar refinement's :mod:`cagekit.energy.polish`
 has no spatial program yet); :func:`verify_radius` re-evaluates a pose's deciding inputs with the reference solver
