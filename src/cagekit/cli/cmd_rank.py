@@ -59,7 +59,7 @@ def register(subparsers) -> None:
                         "per actuator on the preset's workspace, at most 16 rounds; the deciding inputs' forces are "
                         "step-checked). Expensive: 5-8 s per workspace pose for the Allegro (4 x 4 joints); the whole "
                         "library at --preset test (36 poses per cube) took 18 min on two cores. On 4-joint fingers (the "
-                        "Allegro) the error estimate is not honest: brute-force grids found up to 13% more at a "
+                        "Allegro) the error estimate is not honest: brute-force grids found up to 13%% more at a "
                         "checked pose (docs/design.md). Default: off, the preset's uniform inputs")
     s.add_argument("--json", action="store_true", help="print one JSON object: {elapsed_s, preset, hands: [{name, actuators, "
                    "M_avg}, ...]}, the hands sorted by M_avg (highest first)")
