@@ -28,7 +28,7 @@ __all__ = ["polish_energy"]
 SEED_GAP = 1e-3
 #: The coarse component seeds (:func:`_component_seeds`): points per joint of the coarse grid by joint count (the
 #: reference solver's is (721,), (181, 91), (61, 41, 41)), and the starts taken from it.
-COARSE = {1: (61,), 2: (31, 21), 3: (13, 11, 11)}
+COARSE = {2: (31, 21), 3: (13, 11, 11)}
 COARSE_STARTS = 3
 
 
@@ -48,7 +48,8 @@ def polish_energy(finger, shape, poses, setpoints, energy, displaced, *, coarse:
         The engine's answers (:func:`cagekit.energy.fast.finger_energy`); NaN entries (invalid poses) and zero
         energies (no contact: already exact) are returned unchanged.
     coarse : bool
-        Also start from the best cells of the open configuration's component on a coarse joint grid
+        For fingers of two or more joints, also start from the best cells of the open configuration's component on a
+        coarse joint grid
         (:func:`_component_seeds`; the reference solver's global pass on a grid 6-30x coarser): the contact
         basins the engine's closing moves and their neighbours miss.  Default True.
 
@@ -83,7 +84,7 @@ def polish_energy(finger, shape, poses, setpoints, energy, displaced, *, coarse:
             cons = [{"type": "ineq", "fun": prob.gaps, "jac": lambda a, pr=prob, t=th: _gap_jacobian(pr, a, t)}]
             best = float(a0 @ w)
             starts = [(s, False) for s in _seeds(a0, th, engine_alpha[i], p)]
-            if coarse:
+            if coarse and n > 1:  # one joint: one basin, the contact below theta, which the engine's alpha starts in
                 starts += [(s, True) for s in _component_seeds(finger, shape, poses[p], th, starts)]
             for seed, in_component in starts:
                 res = optimize.minimize(lambda a: -float(a @ w), seed, jac=lambda a: -w, method="SLSQP",
