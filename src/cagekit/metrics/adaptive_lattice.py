@@ -109,6 +109,15 @@ class FingerSet:
         self.points[idx] = points
         self.exact[idx] = True
 
+    def explore(self, sampler, m: int, level: int) -> dict:
+        """``m`` new lattice points spread over the whole range: the next ``m`` points of ``sampler`` (a scipy
+        ``qmc`` engine over [0, 1)**n) snapped to the lattice at ``level``, those not yet set points, each mapped to
+        refinement level 1 (a dict, lattice coordinates -> level)."""
+        u = sampler.random(m)
+        unit = np.int64(1) << (LMAX - level)
+        ms = np.round(u * (self.top // unit)).astype(np.int64) * unit
+        return {tuple(r): 1 for r in ms.tolist() if tuple(r) not in self.key}
+
     def index(self, ms: np.ndarray) -> np.ndarray:
         """Row numbers of the (existing) set points ``ms`` (k, n)."""
         return np.array([self.key[tuple(r)] for r in ms.tolist()], dtype=np.int64)

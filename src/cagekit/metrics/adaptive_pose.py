@@ -33,7 +33,7 @@ import numpy as np
 
 from cagekit.constants import TOL_CONTACT
 from cagekit.metrics.adaptive_hull import hull_index, nearest_facets
-from cagekit.metrics.adaptive_lattice import LMAX, FingerSet
+from cagekit.metrics.adaptive_lattice import FingerSet
 from cagekit.metrics.adaptive_stencil import PoseStencil
 from cagekit.metrics.adaptive_verify import cage_deciding, minkowski_vertex_sums, plain_deciding
 from cagekit.metrics.ball import minkowski_ball_radius
@@ -115,10 +115,7 @@ class PoseRefiner:
         S = self.sets[k]
         if k not in self._sobol:
             self._sobol[k] = qmc.Sobol(S.n, scramble=True, seed=_seed(self.pose, k))
-        u = self._sobol[k].random(m)
-        unit = np.int64(1) << (LMAX - EXPLORE_LEVEL)
-        ms = np.round(u * (S.top // unit)).astype(np.int64) * unit
-        return {tuple(r): 1 for r in ms.tolist() if tuple(r) not in S.key}
+        return S.explore(self._sobol[k], m, EXPLORE_LEVEL)
 
     def _refine_finger(self, k: int, active) -> None:
         """Add the neighbours of finger k's ``active`` set points at one level finer than each was refined, and

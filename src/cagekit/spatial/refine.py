@@ -47,8 +47,7 @@ model_qf (2- and 3-joint fingers) the refined radius is within 1-2.3% above a 17
 
 **What is not covered.**  The spatial engine's energies are up to ~1% of U_max from the reference solver
 (tests/spatial) and no continuous polish verifies them here (the planar refinement's :mod:`cagekit.energy.polish`
-has no spatial program yet); :func:`verify_radius` re-evaluates a pose's deciding inputs with the reference solver
-(DH fingers) for checks.  A pose that has not met its rule after ``max_rounds`` keeps the window estimate, which
+has no spatial program yet), nor does the reference solver.  A pose that has not met its rule after ``max_rounds`` keeps the window estimate, which
 for a radius still rising is not a bound (it is reported: ``converged``, ``n_unconverged``).  Hands with inputs
 shared between fingers (the Model B's spread joints) are refined as one summand per group
 (:class:`~cagekit.spatial.refine_pose.Summand`: inputs (v, the members' other actuators), force the members' sum),
@@ -64,9 +63,9 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from cagekit.metrics.adaptive import _changes
-from cagekit.spatial.refine_pose import FACETS, STEP_REL, PoseRefiner6, resolved, summands, verify_radius
+from cagekit.spatial.refine_pose import FACETS, STEP_REL, PoseRefiner6, resolved, summands
 
-__all__ = ["RefinedObject", "refined_object", "PoseRefiner6", "resolved", "verify_radius", "FACETS", "GROWTH", "WINDOW",
+__all__ = ["RefinedObject", "refined_object", "PoseRefiner6", "resolved", "FACETS", "GROWTH", "WINDOW",
            "STEP_REL"]
 
 #: The estimate: GROWTH x the largest change of the last WINDOW rounds (module docstring).

@@ -1,5 +1,5 @@
 """The spatial refinement at one pose (:mod:`cagekit.spatial.refine`): each finger's inputs on a lattice, their 6-D
-forces on the pose's stencil, the step check of the inputs that decide the radius, and a reference re-check.
+forces on the pose's stencil, and the step check of the inputs that decide the radius.
 """
 
 from __future__ import annotations
@@ -8,10 +8,10 @@ import itertools
 
 import numpy as np
 
-from cagekit.metrics.adaptive_lattice import LMAX, FingerSet
+from cagekit.metrics.adaptive_lattice import FingerSet
 from cagekit.metrics.adaptive_pose import _top
 
-__all__ = ["PoseRefiner6", "Summand", "summands", "resolved", "verify_radius", "FACETS", "STEP_REL", "EXPLORE_LEVEL"]
+__all__ = ["PoseRefiner6", "Summand", "summands", "resolved", "FACETS", "STEP_REL", "EXPLORE_LEVEL"]
 
 #: Nearest facets of the inner hull whose supporters are refined per round.
 FACETS = 8
@@ -123,29 +123,14 @@ class PoseRefiner6:
         self._half = None
         self._sobol: dict = {}
 
-    def forces(self, k: int, theta: np.ndarray, solver: str = "engine") -> np.ndarray:
-        """Forces (S, 6) of finger k's inputs ``theta`` (S, n_k) at the pose: ``"engine"`` (independent mode) or
-        ``"reference"`` (:func:`cagekit.spatial.reference.solve_finger`, DH fingers)."""
+    def forces(self, k: int, theta: np.ndarray) -> np.ndarray:
+        """Forces (S, 6) of finger k's inputs ``theta`` (S, n_k) at the pose (the engine, independent mode)."""
         from cagekit.energy.gradients import gradient6
         from cagekit.spatial.engine import finger_energy
 
-        f = self.hand.fingers[k]
-        theta = np.ascontiguousarray(theta, dtype=float)
-        if solver == "reference":
-            from cagekit.spatial.reference import solve_finger
-
-            E = np.full((len(theta), len(self.poses)), np.nan)
-            for i, th in enumerate(theta):
-                for j, q in enumerate(self.poses):
-                    if self.defined[0, j]:
-                        s = solve_finger(f, self.solid, q, th)
-                        E[i, j] = s.energy if s.valid else np.nan
-        elif solver == "engine":
-            sizes = self.opts.get("sizes")
-            E, _ = finger_energy(f, self.solid, self.poses, theta, sizes=None if sizes is None else sizes[k],
-                                 independent=True)
-        else:
-            raise ValueError(f"unknown solver {solver!r}: engine or reference")
+        sizes = self.opts.get("sizes")
+        E, _ = finger_energy(self.hand.fingers[k], self.solid, self.poses, np.ascontiguousarray(theta, dtype=float),
+                             sizes=None if sizes is None else sizes[k], independent=True)
         self.evaluated += E.size
         return gradient6(E[:, None, :], self.defined, self.field.h)[:, 0, :]
 
@@ -164,10 +149,7 @@ class PoseRefiner6:
         S = self.sets[k]
         if k not in self._sobol:
             self._sobol[k] = qmc.Sobol(S.n, scramble=True, seed=self.p * 64 + k)
-        u = self._sobol[k].random(m)
-        unit = np.int64(1) << (LMAX - EXPLORE_LEVEL)
-        ms = np.round(u * (S.top // unit)).astype(np.int64) * unit
-        return {tuple(r): 1 for r in ms.tolist() if tuple(r) not in S.key}
+        return S.explore(self._sobol[k], m, EXPLORE_LEVEL)
 
     def refine(self) -> float:
         """One round (:mod:`cagekit.spatial.refine`); returns the new radius (of checked deciding inputs when ``check``)."""
@@ -262,30 +244,3 @@ def resolved(c1: np.ndarray, c2: np.ndarray, rel: float = None) -> np.ndarray:
     scale = max(float(np.nanmax(np.abs(c1), initial=0.0)), 1e-300)
     with np.errstate(invalid="ignore"):
         return np.all(np.abs(c2 - c1) <= rel * np.maximum(np.abs(c1), np.abs(c2)) + 1e-9 * scale, axis=1)
-
-
-def verify_radius(pr: PoseRefiner6, facets: int = FACETS, band: float = 0.01) -> float:
-    """The pose's radius with the inputs that decide it re-evaluated by the reference solver (DH fingers): the
-    supporters within ``band`` x r of the largest support along the normals of the ``facets`` nearest facets,
-    repeated until every such input is verified.  Returns the verified radius (the refiner's sets are changed).
-    A check, not part of :func:`refined_object` (about 1 s per input)."""
-    from cagekit.metrics.adaptive_verify import within
-
-    exact = [np.zeros(len(s), dtype=bool) for s in pr.sets]
-    for _ in range(32):
-        r, normals = pr.radius(normals=True)
-        if r <= 0.0 or len(normals) == 0:
-            return float(r)
-        todo = False
-        for k, S in enumerate(pr.sets):
-            need = np.flatnonzero(within(S.forces, normals, band * r) & ~exact[k])
-            if len(need):
-                todo = True
-                sm = pr.summands[k]
-                for m, (f, th) in enumerate(zip(sm.fingers, sm.split(S.theta[need]))):
-                    pr.parts[k][m][need] = pr.forces(f, th, "reference")
-                S.forces[need] = np.sum([part[need] for part in pr.parts[k]], axis=0)
-                exact[k][need] = True
-        if not todo:
-            return float(r)
-    return float(pr.radius())
