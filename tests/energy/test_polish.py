@@ -55,3 +55,28 @@ def test_polish_reaches_the_reference_solver(polished):
     assert dev_fast.max() > 1e-3  # the sample has engine errors to remove
     assert dev.max() <= 1e-8
     assert below.max() <= 1e-8  # never materially below the reference program's optimum
+
+
+def test_polish_reaches_a_set_point_the_engine_misses_by_a_third_of_u_max():
+    """A case from the adaptive refinement of RRP-p0.250-d0.400-phi1.571 (the study's best 3-joint design, circle
+    0.275): the engine stops the right finger's first joint at 0.826 rad (energy 2.3156, 0.38 U_max), while the
+    straight motion from the open configuration to the set point clears the object (the reference solver: 0).
+    Only the coarse component seed reaches it, and only because the set point is a cell of the coarse grid (on
+    uniform axes alone the polish stayed at 2.3156: measured)."""
+    from cagekit.design.planar import PlanarConfig
+    from cagekit.energy.fast import finger_energy
+    from cagekit.energy.reference import solve_finger
+    from cagekit.geometry.shapes import parse_object
+
+    cfg = PlanarConfig()
+    design = {d.id: d for d in cfg.designs()}["RRP-p0.250-d0.400-phi1.571"]
+    finger = design.hand().fingers[0]
+    shape = parse_object("circle:radius=0.275")
+    pose = np.array([[-0.2727272727272727, 0.33333333333333337, 0.0]])
+    theta = np.array([[np.pi, 0.5890486225480862, 0.4]])
+    E, D = finger_energy(finger, shape, pose, theta, sizes=tuple(cfg.engine_sizes["3"]), independent=True)
+    assert E[0, 0] > 0.3 * finger.u_max  # the engine's miss this test is about
+    ref = solve_finger(finger, shape, pose[0], theta[0])
+    assert ref.energy == 0.0
+    Ep, _ = polish_energy(finger, shape, pose, theta, E, D)
+    assert Ep[0, 0] <= 1e-8 * finger.u_max

@@ -30,6 +30,13 @@ SEED_GAP = 1e-3
 #: reference solver's is (721,), (181, 91), (61, 41, 41)), and the starts taken from it.
 COARSE = {2: (31, 21), 3: (13, 11, 11)}
 COARSE_STARTS = 3
+#: A coarse seed whose value w . alpha lies more than this many coarse cells (sum_j w_j * step_j) below the best
+#: found so far is not solved, nor are the (lower) ones after it.  Measured on the 2-joint circle's refinement
+#: (RR-p0.500-d0.400, 12,571 coarse solves): the seeds this skips (51%) never improved the best by more than
+#: 1.6e-8 cells (the same optimum, reached to SLSQP's precision); the seeds that found another basin lay at
+#: most 3.7 cells below the best, so the filter is applied to the seeds' *starting* values with one cell to spare
+#: only where the best was already reached.
+COARSE_MARGIN = 1.0
 
 
 def polish_energy(finger, shape, poses, setpoints, energy, displaced, *, coarse: bool = True
@@ -67,6 +74,7 @@ def polish_energy(finger, shape, poses, setpoints, energy, displaced, *, coarse:
     lo, w, n = finger.lo, finger.weights, finger.n_joints
     poses = np.asarray(poses, dtype=float)
     probs = [None] * len(poses)
+    cell = _coarse_cell(finger)
     for i in range(len(setpoints)):
         th = np.asarray(setpoints[i], dtype=float)
         bounds = [(lo[j], th[j]) for j in range(n)]
@@ -82,11 +90,8 @@ def polish_energy(finger, shape, poses, setpoints, energy, displaced, *, coarse:
             # one vector constraint (one gap pass per evaluation) with a forward-difference Jacobian: scipy's
             # approx_derivative machinery cost more than the gaps themselves
             cons = [{"type": "ineq", "fun": prob.gaps, "jac": lambda a, pr=prob, t=th: _gap_jacobian(pr, a, t)}]
-            best = float(a0 @ w)
-            starts = [(s, False) for s in _seeds(a0, th, engine_alpha[i], p)]
-            if coarse and n > 1:  # one joint: one basin, the contact below theta, which the engine's alpha starts in
-                starts += [(s, True) for s in _component_seeds(finger, shape, poses[p], th, starts)]
-            for seed, in_component in starts:
+
+            def solve(seed, in_component, best):
                 res = optimize.minimize(lambda a: -float(a @ w), seed, jac=lambda a: -w, method="SLSQP",
                                         bounds=bounds, constraints=cons, options={"ftol": 1e-12, "maxiter": 200})
                 a = np.clip(res.x, lo, th)
@@ -95,7 +100,20 @@ def polish_energy(finger, shape, poses, setpoints, energy, displaced, *, coarse:
                 # seed, by a collision-free straight motion
                 if val > best + 1e-15 and prob.gap(a) >= -1e-7 and (prob.path_free(a0, a) or prob.path_free(lo, a)
                                                                     or (in_component and prob.path_free(seed, a))):
-                    best, D[i, p] = val, a
+                    return val, a
+                return None
+
+            best = float(a0 @ w)
+            starts = _seeds(a0, th, engine_alpha[i], p)
+            for seed in starts:
+                if (got := solve(seed, False, best)) is not None:
+                    best, D[i, p] = got
+            if coarse and n > 1:  # one joint: one basin, the contact below theta, which the engine's alpha starts in
+                for seed, value in _component_seeds(finger, shape, poses[p], th, starts):
+                    if value < best - COARSE_MARGIN * cell:
+                        break  # this seed and the lower ones after it (see COARSE_MARGIN)
+                    if (got := solve(seed, True, best)) is not None:
+                        best, D[i, p] = got
             E[i, p] = min(E[i, p], max(0.0, float(w @ th) - best))
     return E, D
 
@@ -118,10 +136,12 @@ def _gap_jacobian(prob, a, theta) -> np.ndarray:
 _EPS_STEP = float(np.finfo(float).eps) ** 0.5
 
 
-def _component_seeds(finger, shape, pose, theta, starts) -> list[np.ndarray]:
-    """Up to :data:`COARSE_STARTS` starts from the open configuration's component of the free cells of a coarse grid
-    inside [lo, theta] (:func:`cagekit.energy.reference.open_component`, the set point inserted on each axis): its
-    best cells, spread 3 cells apart, each farther than :data:`SEED_GAP` from the other starts."""
+def _component_seeds(finger, shape, pose, theta, starts) -> list[tuple[np.ndarray, float]]:
+    """Up to :data:`COARSE_STARTS` (start, value w . alpha) pairs, highest value first: the best cells of the open
+    configuration's component among the free cells of a coarse grid inside [lo, theta]
+    (:func:`cagekit.energy.reference.open_component`, the reference solver's global pass on this coarser grid, the
+    set point inserted on each axis), spread 3 cells apart, each farther than :data:`SEED_GAP` from the other
+    ``starts``."""
     from cagekit.energy.refprogram import coarse_axes_through, spread_seeds
     from cagekit.energy.reference import open_component
 
@@ -133,13 +153,21 @@ def _component_seeds(finger, shape, pose, theta, starts) -> list[np.ndarray]:
     cand = np.argwhere(comp & below)
     if len(cand) == 0:
         return []
-    order = np.argsort(-(mesh[tuple(cand.T)] * finger.weights).sum(-1), kind="stable")
+    values = (mesh[tuple(cand.T)] * finger.weights).sum(-1)
+    order = np.argsort(-values, kind="stable")
     out = []
     for c in spread_seeds(cand, order, COARSE_STARTS):
         s = mesh[tuple(c)]
-        if all(np.max(np.abs(s - u)) >= SEED_GAP for u, _ in starts):
-            out.append(s)
+        if all(np.max(np.abs(s - u)) >= SEED_GAP for u in starts):
+            out.append((s, float(s @ finger.weights)))
     return out
+
+
+def _coarse_cell(finger) -> float:
+    """The value of one uniform coarse step in every joint, sum_j w_j * step_j (:data:`COARSE_MARGIN`'s unit)."""
+    n = finger.n_joints
+    steps = (finger.hi - finger.lo) / (np.asarray(COARSE.get(n, (9,) * n)) - 1)
+    return float(np.abs(finger.weights) @ steps)
 
 
 def _seeds(a0, theta, alphas, p):
