@@ -86,3 +86,57 @@ def test_plot_of_a_refined_sweep_adds_the_ranking(swept, tmp_path, capsys):
     capsys.readouterr()
     assert main(["plot", "sweep", str(out), "--out", str(tmp_path / "s.png")]) == 0
     assert (tmp_path / "s.png").stat().st_size > 0 and (tmp_path / "s_ranking.png").stat().st_size > 0
+
+
+PRUNE_CONFIG = """topologies: [R, RR]
+p_values: [0.25, 0.5]
+d_values: [0.3, 0.4]
+objects: ["circle:radius=0.275"]
+nx: 8
+ny: 4
+nbeta: 1
+"""
+
+
+def test_refinement_stage_refined_to_a_tolerance_prunes_by_the_screening(tmp_path, capsys):
+    """``--refine-tol``: the uniform screening keeps each topology's --refine-top best, the stage scores them with
+    refined_scores (H_err stored), and the summary states the rule and how many it pruned."""
+    from cagekit.design.refine import candidates
+
+    (tmp_path / "c.yaml").write_text(PRUNE_CONFIG)
+    out = tmp_path / "s.sqlite"
+    rc = main(["sweep", "planar", "--config", str(tmp_path / "c.yaml"), "--refine-top", "1", "--refine-tol",
+               str(TOL), "--out", str(out), "--workers", "1", "--no-progress", "--json"])
+    summary = json.loads(capsys.readouterr().out)
+    assert rc == 0
+    _, screened = read_store(out)
+    _, refined = read_store(out, "refine")
+    assert len(screened) == 6 and len(refined) == 2  # R: one design per p; RR: 2 p x 2 d
+    assert sorted(r["id"] for r in refined) == sorted(i for i, _ in candidates(screened, 1))
+    r = summary["refine"]
+    assert r["tol"] == TOL and r["pruned"] == 4 and "4 of 6 are pruned" in r["rule"]
+    cfg = load_planar_config(str(tmp_path / "c.yaml"), tol=TOL).to_dict()
+    designs = {d.id: d for d in load_planar_config(str(tmp_path / "c.yaml")).designs()}
+    for row in refined:  # the stage's score is the refined score of the design, bit for bit
+        d = designs[row["id"]]
+        again = score_hand(d.id, d.params(), d.hand(), cfg)
+        assert row["extra"]["tol"] == TOL and again.score == row["score"]
+        assert again.extra["H_err"] == row["extra"]["H_err"]
+        e = summary["by_topology"][row["params"]["topology"]]
+        assert e["best_id"] == row["id"] and e["best_H"] == row["score"] and e["best_H_err"] == row["extra"]["H_err"]
+        assert e["best_screen_rank"] == 1 and e["best_at_cut"] is True  # top 1 of 2 or 4: the best is at the cut
+    assert summary["by_topology"]["RR"]["best_H"] > 0.0  # the RR circle is not vacuous
+    assert summary["best"]["H_err"] is not None
+    assert main(["plot", "sweep", str(out), "--out", str(tmp_path / "sweep.png")]) == 0
+    assert (tmp_path / "sweep_ranking.png").stat().st_size > 10_000
+
+
+@pytest.mark.parametrize("extra", [["--refine-tol", "0"], ["--refine-tol", "0.05", "--tol", "0.05"],
+                                   ["--refine-tol", "0.05", "--refine-top", "0"]])
+def test_bad_refine_tol_exits_2(tmp_path, capsys, extra):
+    (tmp_path / "c.yaml").write_text(PRUNE_CONFIG)
+    rc = main(["sweep", "planar", "--config", str(tmp_path / "c.yaml"), "--out", str(tmp_path / "bad.sqlite"),
+               "--no-progress", *extra])
+    err = capsys.readouterr().err
+    assert rc == 2 and "Traceback" not in err and "--refine-tol" in err
+    assert not (tmp_path / "bad.sqlite").exists()

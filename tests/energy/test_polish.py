@@ -80,3 +80,30 @@ def test_polish_reaches_a_set_point_the_engine_misses_by_a_third_of_u_max():
     assert ref.energy == 0.0
     Ep, _ = polish_energy(finger, shape, pose, theta, E, D)
     assert Ep[0, 0] <= 1e-8 * finger.u_max
+
+
+def test_polish_of_a_pose_does_not_depend_on_the_poses_polished_with_it():
+    """Each (set point, pose) is polished from the engine's answer there alone: bit for bit the same alone or in a
+    stencil (here 3 poses and 3 set points of each (finger, object) group of test_fast's sample, 2- and 3-joint
+    fingers)."""
+    recs = _agreement_records(independent=True)
+    checked = 0
+    for g in range(0, len(recs), 9):
+        grp = recs[g:g + 9]
+        f, shape = grp[0]["finger"], grp[0]["shape"]
+        if f.n_joints < 2:
+            continue
+        poses = np.array([r["pose"] for r in grp[:3]])
+        thetas = np.array([grp[3 * i]["theta"] for i in range(3)])
+        E = np.array([[grp[3 * i + p]["fast"] for p in range(3)] for i in range(3)])
+        A = np.array([[grp[3 * i + p]["fast_alpha"] for p in range(3)] for i in range(3)])
+        together, _ = polish_energy(f, shape, poses, thetas, E, A)
+        for i in range(3):
+            for p in range(3):
+                alone, _ = polish_energy(f, shape, poses[p:p + 1], thetas[i:i + 1], E[i:i + 1, p:p + 1],
+                                         A[i:i + 1, p:p + 1])
+                assert np.array_equal(alone[0, 0], together[i, p], equal_nan=True)
+                checked += np.isfinite(together[i, p]) and together[i, p] > 0
+        if checked >= 60:
+            break
+    assert checked >= 60

@@ -29,7 +29,7 @@ def register(sub) -> None:
                          "(>= 2), asymmetric (true/false), engine_sizes (joint-grid sizes by joints per finger, "
                          "e.g. {\"1\": [257], \"2\": [49, 25], \"3\": [25, 13, 13]}), containment (true/false), "
                          "normalisation (workspace or per_valid_pose), score_definition (2, the only one computed), "
-                         "refine_top (>= 0), "
+                         "refine_top (>= 0), refine_tol (0 < TOL < 1, as --refine-tol), "
                          "refine_levels (set points per joint by joints per finger, e.g. {\"1\": 25, \"2\": 13, "
                          "\"3\": 7}); the command-line options override the file")
     pl.add_argument("--per-joint", type=int, default=None, help="set points per joint of the screening (default 4)")
@@ -43,6 +43,12 @@ def register(sub) -> None:
                          "topology's best with its error and the designs tied with it (overlapping intervals). "
                          "Replaces the refinement stage (--refine-top must then be 0 or left out). Slow: about "
                          "40 s per 2-joint and several minutes per 3-joint object (docs/design.md)")
+    pl.add_argument("--refine-tol", type=float, default=None, metavar="TOL",
+                    help="score the refinement stage's candidates (the --refine-top best screened designs of each "
+                         "topology, default 3) with inputs refined per pose to the relative tolerance TOL instead "
+                         "of refine_levels: the uniform screening prunes the rest (the summary's refine.rule and "
+                         "refine.pruned say how many, and by_topology's best_screen_rank flags a best found at the "
+                         "cut), the stage stores H_err and ranks each topology's best with its error and ties")
     pl.add_argument("--asymmetric", action="store_true", help="sweep pairs of different finger designs")
     pl.add_argument("--per-valid-pose", action="store_true",
                     help="rank by H divided by each design's own count of valid poses (the definition before "
@@ -123,10 +129,16 @@ def planar_summary(rows: list[dict], elapsed: float, refined: list[dict] | None 
     by, best = _bests(rows)
     if refined:
         rby, best = _bests(refined)
+        top = (refine_config or {}).get("refine_top")
         for t, e in by.items():
             r = rby.get(t, {"best_H": None, "best_id": None})
             e.update({"screen_best_H": e["best_H"], "screen_best_id": e["best_id"], "best_H": r["best_H"],
                       "best_id": r["best_id"]})
+            e.update({k: r[k] for k in ("best_H_err", "tied") if k in r})
+            if "best_H_err" in r and r["best_id"] is not None:
+                e["best_screen_rank"] = _screen_rank(rows, t, r["best_id"])
+                # a best found at the cut may have a better design just below it, pruned
+                e["best_at_cut"] = bool(top and e["best_screen_rank"] == top and e["designs"] > top)
     out = {"designs": len(rows), "elapsed_s": round(elapsed, 3), "best": None, "by_topology": by}
     if best is not None:
         out["best"] = {"id": best["id"], **best["params"], "H": best["score"]}
@@ -136,7 +148,23 @@ def planar_summary(rows: list[dict], elapsed: float, refined: list[dict] | None 
     if refined:
         out["refine"] = {"designs": len(refined), "top": (refine_config or {}).get("refine_top"),
                          "per_joint": (refine_config or {}).get("per_joint")}
+        if (refine_config or {}).get("tol") is not None:
+            k = refine_config["refine_top"]
+            out["refine"].update({"tol": refine_config["tol"], "pruned": len(rows) - len(refined),
+                                  "rule": f"the {k} best designs of each topology by the uniform screening's H "
+                                          f"({refine_config.get('per_joint')} set points per joint) are refined "
+                                          f"to tol {refine_config['tol']:g}; the other {len(rows) - len(refined)} "
+                                          f"of {len(rows)} are pruned"})
     return out
+
+
+def _screen_rank(rows: list[dict], topology: str, design_id: str) -> int:
+    """1-based rank of ``design_id`` among the screened designs of ``topology`` (the refinement stage's order:
+    :func:`cagekit.design.refine.candidates`)."""
+    from cagekit.design.refine import candidates
+
+    ranked = [i for i, p in candidates([r for r in rows if _topology(r) == topology], len(rows))]
+    return ranked.index(design_id) + 1
 
 
 def planar_design_memory(params: dict, config: dict, threads: int) -> int:
@@ -199,7 +227,11 @@ def run_planar(args) -> int:
     cfg = load_planar_config(args.config, topologies=topo, per_joint=args.per_joint,
                              asymmetric=True if args.asymmetric else None, refine_top=args.refine_top,
                              normalisation="per_valid_pose" if args.per_valid_pose else None,
-                             containment=True if args.containment else None, tol=args.tol)
+                             containment=True if args.containment else None, tol=args.tol,
+                             refine_tol=args.refine_tol)
+    if cfg.refine_tol is not None and cfg.refine_top == 0:
+        raise UserError("refines the refinement stage's candidates; --refine-top 0 leaves none (give K >= 1)",
+                        source="--refine-tol")
     if cfg.tol is not None and cfg.refine_top > 0:
         if args.refine_top:
             raise UserError("the refinement stage re-scores with finer uniform inputs, which a refined sweep (--tol) "
@@ -252,9 +284,14 @@ def run_planar(args) -> int:
             from cagekit.design.refine import describe_levels
 
             r = summary["refine"]
-            print(f"refined: {r['designs']} designs with {describe_levels(r['per_joint'])}")
+            if "tol" in r:
+                print(f"refined: {r['designs']} designs to tol {r['tol']:g} ({r['pruned']} pruned by the screening)")
+            else:
+                print(f"refined: {r['designs']} designs with {describe_levels(r['per_joint'])}")
         if b:
-            print(f"best: {b['id']}  H = {b['H']:.6g}")
+            err = f" +- {b['H_err']:.2g}" if b.get("H_err") is not None else ""
+            tied = f" (tied with {', '.join(b['tied'])})" if b.get("tied") else ""
+            print(f"best: {b['id']}  H = {b['H']:.6g}{err}{tied}")
     return 0
 
 

@@ -10,8 +10,9 @@ def register(sub) -> None:
                     description="Planar sweeps: per topology, H over (p, d) with phi sub-cells, the "
                                 "no-caging analogue beside it and the best hand drawn. Passive sweeps: the "
                                 "dissertation's grid of panels (rows palm width, columns pulley ratio, each "
-                                "panel proximal length against stiffness ratio). A refined planar sweep (--tol) also "
-                                "gets OUT_ranking.png: each topology's best H with its error bar, tied bars grey.",
+                                "panel proximal length against stiffness ratio). A refined planar sweep (--tol) or "
+                                "refinement stage (--refine-tol) also gets OUT_ranking.png: each topology's best H "
+                                "with its error bar, tied bars grey.",
                     raw=False)
     p.add_argument("results", help="SQLite file written by cagekit sweep")
     p.add_argument("--out", default="sweep.png", help="output image (default sweep.png)")
@@ -32,13 +33,14 @@ def run(args) -> int:
         from cagekit.plotting.sweep import planar_design_space
 
         planar_design_space(rows, meta["config"], args.out)
-        if any("H_err" in r.get("extra", {}) for r in rows):  # a refined sweep: its ranking with error bars
+        ranked = rows if any("H_err" in r.get("extra", {}) for r in rows) else _refined_stage(args.results)
+        if ranked:  # a refined sweep or refinement stage (--tol, --refine-tol): its ranking with error bars
             import os
 
             from cagekit.plotting.ranking import topology_ranking
 
             root, ext = os.path.splitext(args.out)
-            topology_ranking(rows, root + "_ranking" + (ext or ".png"))
+            topology_ranking(ranked, root + "_ranking" + (ext or ".png"))
             print(f"wrote {root}_ranking{ext or '.png'}")
     elif kind == "passive":
         from cagekit.plotting.sweep import passive_design_space
@@ -49,3 +51,11 @@ def run(args) -> int:
                         source=args.results)
     print(f"wrote {args.out}")
     return 0
+
+
+def _refined_stage(path) -> list[dict]:
+    """The rows of the store's refinement stage when it was refined to a tolerance (``--refine-tol``), else []."""
+    from cagekit.design.store import read_store
+
+    _, rows = read_store(path, "refine")  # ({}, []) when the store has no refinement stage
+    return rows if any("H_err" in r.get("extra", {}) for r in rows) else []

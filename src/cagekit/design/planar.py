@@ -81,14 +81,21 @@ class PlanarConfig:
     #: object's H_O_err; None: the uniform ``per_joint`` grid.  Hashed only when set, so stores of uniform
     #: sweeps keep their hash.
     tol: float | None = None
+    #: Score the refinement stage's candidates (the ``refine_top`` best screened designs of each topology) with
+    #: inputs refined per pose to this relative tolerance instead of ``refine_levels``: the screening prunes,
+    #: the refinement ranks with errors (issue 17 item 4).  None: the uniform ``refine_levels``.
+    refine_tol: float | None = None
 
     def to_dict(self) -> dict:
         """The screening configuration (hashed into the store; the refinement stage has its own)."""
         return {k: (list(v) if isinstance(v, tuple) else v) for k, v in self.__dict__.items()
-                if k not in ("refine_top", "refine_levels") and not (k == "tol" and v is None)}
+                if k not in ("refine_top", "refine_levels", "refine_tol") and not (k == "tol" and v is None)}
 
     def refine_dict(self) -> dict:
-        """The configuration of the refinement stage."""
+        """The configuration of the refinement stage (with ``refine_tol``: the screening's, ``tol`` set to it and
+        ``refine_top``; no levels)."""
+        if self.refine_tol is not None:
+            return {**self.to_dict(), "tol": float(self.refine_tol), "refine_top": int(self.refine_top)}
         return refine_config(self.to_dict(), self.refine_levels, self.refine_top)
 
     def __hash__(self) -> int:
@@ -101,7 +108,7 @@ class PlanarConfig:
 #: The command-line option each override of :func:`load_planar_config` comes from (named in errors).
 _OPTIONS = {"topologies": "--topologies", "per_joint": "--per-joint", "asymmetric": "--asymmetric",
             "refine_top": "--refine-top", "normalisation": "--per-valid-pose", "containment": "--containment",
-            "tol": "--tol"}
+            "tol": "--tol", "refine_tol": "--refine-tol"}
 #: Numeric ranges of the design parameters (docs: Planar design study), as (low, high) closed bounds.
 _P_RANGE = (0.0, 0.5)
 _PHI_RANGE = (0.0, math.pi / 2)
@@ -189,8 +196,12 @@ def load_planar_config(path: str | None, **overrides) -> PlanarConfig:
         fail("normalisation", f"must be 'workspace' or 'per_valid_pose', got {data['normalisation']!r}")
     if "score_definition" in data and data["score_definition"] != 2:
         fail("score_definition", f"only score definition 2 (2026-12) is computed, got {data['score_definition']!r}")
-    if data.get("tol") is not None and not (_is_number(data["tol"]) and 0 < data["tol"] < 1):
-        fail("tol", f"must be a relative tolerance between 0 and 1 (e.g. 0.01), got {data['tol']!r}")
+    for k in ("tol", "refine_tol"):
+        if data.get(k) is not None and not (_is_number(data[k]) and 0 < data[k] < 1):
+            fail(k, f"must be a relative tolerance between 0 and 1 (e.g. 0.01), got {data[k]!r}")
+    if data.get("tol") is not None and data.get("refine_tol") is not None:
+        fail("refine_tol", "refines the refinement stage's candidates, which a sweep refined throughout (tol) does "
+                           "not have: give tol or refine_tol, not both")
     if "refine_top" in data and (not _is_int(data["refine_top"]) or data["refine_top"] < 0):
         fail("refine_top", f"must be an integer >= 0 (0: no refinement stage), got {data['refine_top']!r}")
     if "refine_levels" in data:

@@ -7,14 +7,14 @@ energy is then too high by up to ~0.3% of U_max (measured: 21 random RRP set poi
 engine sizes, max 0.0028 U_max, against the reference solver).  A pose-to-pose difference of such an error is a
 force error of several percent, and a search that maximises forces (:mod:`cagekit.metrics.adaptive`) finds and
 keeps exactly those.  The polish maximises ``w . alpha`` over the reference program's feasible set (links clear
-of the object, ``lo <= alpha <= theta``) by SLSQP from a few starts (:func:`_seeds`: the engine's alpha, the
-same set point's engine alphas at the other poses given (fingers of two or more joints), and the engine's alpha
-with one joint moved to its set point, since the engine can settle in another contact basin than the continuous optimum's), and keeps a
+of the object, ``lo <= alpha <= theta``) by SLSQP from a few starts (:func:`_seeds`: the engine's alpha and the
+engine's alpha with one joint moved to its set point, since the engine can settle in another contact basin than
+the continuous optimum's; for fingers of two or more joints also :func:`_component_seeds`), and keeps a
 result only when it is collision-free, joined to the engine's alpha or to the open configuration by a
 collision-free straight motion (so still in the open component) and better; the energy is therefore never above the engine's, and where the engine found the right
 basin it is the reference's to ~1e-13 U_max (measured, same samples: median |polish - reference| 5e-14 U_max,
-max 0.0014 U_max where the engine's basin was not the reference's).  About 3 ms per solve, 1/20 of the
-reference solver.
+max 0.0014 U_max where the engine's basin was not the reference's).  Each (set point, pose) is polished on its
+own: the result depends on the engine's answer there, not on the other poses or set points polished with it.
 """
 
 from __future__ import annotations
@@ -104,7 +104,7 @@ def polish_energy(finger, shape, poses, setpoints, energy, displaced, *, coarse:
                 return None
 
             best = float(a0 @ w)
-            starts = _seeds(a0, th, engine_alpha[i], p)
+            starts = _seeds(a0, th)
             for seed in starts:
                 if (got := solve(seed, False, best)) is not None:
                     best, D[i, p] = got
@@ -170,14 +170,13 @@ def _coarse_cell(finger) -> float:
     return float(np.abs(finger.weights) @ steps)
 
 
-def _seeds(a0, theta, alphas, p):
-    """SLSQP starts at pose p: the engine's alpha, the same set point's engine alphas at the other poses (a
-    neighbouring pose's contact basin), and the engine's alpha with each joint moved to its set point (a basin
-    in which that joint stays at its command, the other joints yield)."""
+def _seeds(a0, theta):
+    """SLSQP starts: the engine's alpha and the engine's alpha with each joint moved to its set point (a basin in
+    which that joint stays at its command, the other joints yield).  (The same set point's engine alphas at the
+    other stencil poses were starts too until the coarse component seeds existed; measured since, on the 2- and
+    3-joint refinements' 29,503 polished pairs, they lowered 2 energies, by at most 5.5e-7 U_max, for 1.4x the
+    time, and they made a pose's polish depend on which other poses were polished with it.)"""
     out = [a0]
-    for q, a in enumerate(alphas):  # with one joint there is one basin: the contact below theta
-        if len(a0) > 1 and q != p and np.all(np.isfinite(a)):
-            out.append(np.clip(a, None, theta))
     for j in range(len(a0)):
         if a0[j] < theta[j]:
             b = a0.copy()
