@@ -110,7 +110,8 @@ def test_refinement_stage_refined_to_a_tolerance_prunes_by_the_screening(tmp_pat
     summary = json.loads(capsys.readouterr().out)
     assert rc == 0
     _, screened = read_store(out)
-    _, refined = read_store(out, "refine")
+    _, refined = read_store(out, "refine_tol")
+    assert read_store(out, "refine")[1] == []  # the uniform refinement stage is another stage
     assert len(screened) == 6 and len(refined) == 2  # R: one design per p; RR: 2 p x 2 d
     assert sorted(r["id"] for r in refined) == sorted(i for i, _ in candidates(screened, 1))
     r = summary["refine"]
@@ -129,6 +130,13 @@ def test_refinement_stage_refined_to_a_tolerance_prunes_by_the_screening(tmp_pat
     assert summary["best"]["H_err"] is not None
     assert main(["plot", "sweep", str(out), "--out", str(tmp_path / "sweep.png")]) == 0
     assert (tmp_path / "sweep_ranking.png").stat().st_size > 10_000
+    capsys.readouterr()
+    assert main(["sweep", "export", str(out), "--refine-tol", "--out", str(tmp_path / "r.csv")]) == 0
+    assert len((tmp_path / "r.csv").read_text().splitlines()) == 3
+    # both refinements share the file: the uniform one added by resuming, the screening not scored again
+    rc = main(["sweep", "planar", "--config", str(tmp_path / "c.yaml"), "--refine-top", "1", "--out", str(out),
+               "--resume", "--workers", "1", "--no-progress", "--json"])
+    assert rc == 0 and len(read_store(out, "refine")[1]) == 2 and len(read_store(out, "refine_tol")[1]) == 2
 
 
 @pytest.mark.parametrize("extra", [["--refine-tol", "0"], ["--refine-tol", "0.05", "--tol", "0.05"],

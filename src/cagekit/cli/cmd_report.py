@@ -47,7 +47,9 @@ def run(args) -> int:
                                                  ("--spatial", args.spatial), ("--out", args.out)) if v}}
     if args.planar:
         meta, rows = planar
-        rmeta, refined = read_store(args.planar, "refine")
+        rmeta, refined = read_store(args.planar, "refine_tol")  # the stage refined to a tolerance, when run
+        if not refined:
+            rmeta, refined = read_store(args.planar, "refine")
         s = planar_summary(rows, 0.0, refined, rmeta.get("config"))
         s.pop("elapsed_s")
         summary["planar"] = s

@@ -70,6 +70,8 @@ def register(sub) -> None:
     ex.add_argument("store", help="SQLite results file of a sweep")
     ex.add_argument("--out", required=True, help="CSV file to write")
     ex.add_argument("--refine", action="store_true", help="write the planar refinement stage instead of the screening")
+    ex.add_argument("--refine-tol", action="store_true",
+                    help="write the planar refinement stage refined to a tolerance (sweep planar --refine-tol)")
     ex.add_argument("--json", action="store_true", help="print {\"rows\": N, \"out\": PATH} on stdout")
     ex.set_defaults(func=run_export)
 
@@ -271,9 +273,10 @@ def run_planar(args) -> int:
 
         rconf = cfg.refine_dict()
         run["resume"] = True  # the file exists now; the stage itself is new or resumed under its own hash
-        run_sweep("planar", candidates(rows, cfg.refine_top), scorer, args.out, rconf, limit=left, stage="refine",
+        stage = "refine_tol" if cfg.refine_tol is not None else "refine"
+        run_sweep("planar", candidates(rows, cfg.refine_top), scorer, args.out, rconf, limit=left, stage=stage,
                   **run)
-        refined = read_store(args.out, "refine")[1]
+        refined = read_store(args.out, stage)[1]
     summary = planar_summary(rows, time.perf_counter() - t0, refined, rconf)
     if args.json:
         print(json.dumps(summary))
@@ -300,6 +303,12 @@ def run_export(args) -> int:
     from cagekit.design.export import write_csv
 
     check_output_path(args.out, "--out")
-    n = write_csv(args.store, args.out, "refine" if args.refine else "", missing_stage_error=True)
+    if args.refine and args.refine_tol:
+        from cagekit.errors import UserError
+
+        raise UserError("give one stage: --refine (uniform inputs) or --refine-tol (refined to a tolerance)",
+                        source="--refine-tol")
+    stage = "refine" if args.refine else "refine_tol" if args.refine_tol else ""
+    n = write_csv(args.store, args.out, stage, missing_stage_error=True)
     print(json.dumps({"rows": n, "out": str(args.out)}) if args.json else f"{n} designs written to {args.out}")
     return 0

@@ -57,5 +57,5 @@ def _refined_stage(path) -> list[dict]:
     """The rows of the store's refinement stage when it was refined to a tolerance (``--refine-tol``), else []."""
     from cagekit.design.store import read_store
 
-    _, rows = read_store(path, "refine")  # ({}, []) when the store has no refinement stage
+    _, rows = read_store(path, "refine_tol")  # ({}, []) when the store has no such stage
     return rows if any("H_err" in r.get("extra", {}) for r in rows) else []

@@ -50,10 +50,10 @@ def write_csv(store_path: str | Path, out: str | Path, stage: str = "", *, missi
     if stage and missing_stage_error and not meta:
         first = read_store(store_path)[0]
         kind = first.get("kind")
-        name = {"refine": "refinement"}.get(stage, stage)
+        name = {"refine": "refinement", "refine_tol": "refinement-to-a-tolerance"}.get(stage, stage)
         why = (f"a {kind or 'non-planar'} sweep has none" if kind != "planar" else
                "it was not run: it needs the whole screening and refine_top > 0")
-        raise UserError(f"holds no {name} stage ({why}); export the sweep itself without --{stage}",
+        raise UserError(f"holds no {name} stage ({why}); export the sweep itself without --{stage.replace('_', '-')}",
                         source=str(store_path))
     header, rows = sweep_table(designs)
     with open(out, "w", newline="") as fh:

@@ -28,8 +28,10 @@ from cagekit.paths import check_output_path
 
 __all__ = ["DesignResult", "STAGES", "SweepStore", "config_hash", "read_store"]
 
-#: The stages a sweep file can hold: the sweep itself ("") and the planar sweep's refinement.
-STAGES = ("", "refine")
+#: The stages a sweep file can hold: the sweep itself (""), the planar sweep's refinement with uniform inputs
+#: ("refine") and the one refined to a tolerance ("refine_tol", ``--refine-tol``); both refinements may share a
+#: file, so an existing screening can be refined to a tolerance with ``--resume``.
+STAGES = ("", "refine", "refine_tol")
 
 
 @dataclass(frozen=True)
