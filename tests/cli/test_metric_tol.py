@@ -42,3 +42,14 @@ def test_tol_table_and_bad_values(capsys):
         assert main([*ARGS, "--tol", bad]) == 2
         err = capsys.readouterr().err
         assert "--tol" in err and "between 0 and 1" in err and "Traceback" not in err
+
+
+@pytest.mark.parametrize("argv, dest", [(["metric", "builtin:t42f", "--object", "circle:radius=0.15", "--tol"], "tol"),
+                                        (["sweep", "planar", "--out", "s.sqlite", "--tol"], "tol"),
+                                        (["sweep", "planar", "--out", "s.sqlite", "--refine-tol"], "refine_tol")])
+def test_tol_given_without_a_value_is_the_issues_default_of_one_percent(argv, dest):
+    from cagekit.cli.main import build_parser
+
+    assert getattr(build_parser().parse_args(argv), dest) == 0.01
+    assert getattr(build_parser().parse_args(argv + ["0.05"]), dest) == 0.05
+    assert getattr(build_parser().parse_args(argv[:-1]), dest) is None  # not given: off

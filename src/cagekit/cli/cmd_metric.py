@@ -69,14 +69,14 @@ def register(subparsers) -> None:
     p.add_argument("--per-valid-pose", action="store_true",
                    help="divide each object's sum of radii by the hand's own count of valid poses instead of by the "
                         "workspace size, the grid poses free of the palm (the default, the same for every hand)")
-    p.add_argument("--tol", type=float, default=None, metavar="TOL",
+    p.add_argument("--tol", type=float, default=None, nargs="?", const=0.01, metavar="TOL",
                    help="planar hands: refine the actuation inputs per pose until each radius is within the relative "
                         "tolerance TOL (0 < TOL < 1; e.g. 0.01) and report H_err, and H_O_err per object "
                         "(cagekit.metrics.adaptive; --per-joint is then ignored: round 0 starts from 65 / 13 / 5 set "
                         "points per joint for 1- / 2- / 3-joint fingers; the inputs that decide each radius are "
                         "verified by a continuous solve of the reference program). Seconds to a minute per object "
                         "for 1- and 2-joint fingers, minutes for 3-joint ones; a pose that does not converge is "
-                        "reported (converged: false). Default: off, the uniform --per-joint grid")
+                        "reported (converged: false). --tol alone: 0.01. Default: off, the uniform --per-joint grid")
     p.add_argument("--preset", choices=("test", "fast", "standard", "fine"), default=None,
                    help="spatial hands only: the resolution preset of 'cagekit rank spatial' (default standard: "
                         "about 40 s per object for model_b on two cores, over 2 min for the Allegro; fast: about "

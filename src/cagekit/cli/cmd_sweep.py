@@ -36,19 +36,20 @@ def register(sub) -> None:
     pl.add_argument("--refine-top", type=int, default=None, metavar="K",
                     help="re-score the K best screened designs of each topology with finer inputs (refine_levels; "
                          "default 3; 0: no refinement stage)")
-    pl.add_argument("--tol", type=float, default=None, metavar="TOL",
+    pl.add_argument("--tol", type=float, default=None, nargs="?", const=0.01, metavar="TOL",
                     help="score every design with its inputs refined per pose to the relative tolerance TOL "
                          "(0 < TOL < 1; cagekit.metrics.adaptive, deciding inputs verified) instead of the uniform "
                          "--per-joint grid: the store gets H_err and each object's H_O_err, the summary each "
                          "topology's best with its error and the designs tied with it (overlapping intervals). "
                          "Replaces the refinement stage (--refine-top must then be 0 or left out). Slow: about "
-                         "40 s per 2-joint and several minutes per 3-joint object (docs/design.md)")
-    pl.add_argument("--refine-tol", type=float, default=None, metavar="TOL",
+                         "40 s per 2-joint and several minutes per 3-joint object (docs/design.md); --tol alone: 0.01")
+    pl.add_argument("--refine-tol", type=float, default=None, nargs="?", const=0.01, metavar="TOL",
                     help="score the refinement stage's candidates (the --refine-top best screened designs of each "
                          "topology, default 3) with inputs refined per pose to the relative tolerance TOL instead "
                          "of refine_levels: the uniform screening prunes the rest (the summary's refine.rule and "
                          "refine.pruned say how many, and by_topology's best_screen_rank flags a best found at the "
-                         "cut), the stage stores H_err and ranks each topology's best with its error and ties")
+                         "cut), the stage stores H_err and ranks each topology's best with its error and ties "
+                         "(--refine-tol alone: 0.01)")
     pl.add_argument("--asymmetric", action="store_true", help="sweep pairs of different finger designs")
     pl.add_argument("--per-valid-pose", action="store_true",
                     help="rank by H divided by each design's own count of valid poses (the definition before "
