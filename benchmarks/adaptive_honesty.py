@@ -17,6 +17,7 @@ reference, for both radii and both references.  Hands: every planar topology's b
 built-in T42-like hands.
 
 Usage: python benchmarks/adaptive_honesty.py [--out runs/adaptive_honesty.jsonl] [--tol 0.01] [--extra 6]
+       [--informative 9]
 Resumable: hands already in ``--out`` are skipped.
 """
 
@@ -47,7 +48,7 @@ FINE = {1: (2049, 0), 2: (129, 33), 3: (17, 9)}
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def hands(extra: int, seed: int = 7):
+def hands(extra: int, seed: int = 7, informative: int = 0):
     cfg = PlanarConfig()
     designs = {d.id: d for d in cfg.designs()}
     best = {}
@@ -60,6 +61,24 @@ def hands(extra: int, seed: int = 7):
     rng = random.Random(seed)
     pool = sorted(set(designs) - {i for i, _ in out})
     out += [(i, designs[i].hand()) for i in rng.sample(pool, extra)]
+    if informative:  # more designs, drawn among those with a positive screening M_avg, over the joint counts in turn
+        with open(ROOT / "docs" / "planar_sweep_2026-12.csv") as fh:
+            positive = sorted(row["id"] for row in csv.DictReader(fh) if float(row["M_avg"] or 0) > 0)
+        taken = {i for i, _ in out}
+        by_joints = {}
+        for i in positive:
+            if i not in taken:
+                by_joints.setdefault(len(designs[i].params()["topology"]), []).append(i)
+        rng2 = random.Random(seed + 4)
+        for v in by_joints.values():
+            rng2.shuffle(v)
+        k = 0
+        while k < informative and any(by_joints.values()):
+            for n in sorted(by_joints):
+                if by_joints[n] and k < informative:
+                    i = by_joints[n].pop()
+                    out.append((i, designs[i].hand()))
+                    k += 1
     out += [(f"builtin:{n}", load_hand(f"builtin:{n}")) for n in ("t42f", "t42")]
     return out, cfg
 
@@ -119,6 +138,10 @@ def main() -> None:
     ap.add_argument("--out", default=str(ROOT / "runs" / "adaptive_honesty.jsonl"))
     ap.add_argument("--tol", type=float, default=0.01)
     ap.add_argument("--extra", type=int, default=6)
+    ap.add_argument("--informative", type=int, default=0,
+                    help="also this many designs drawn (seeded) among those with a positive M_avg in the 2026-12 "
+                         "screening (docs/planar_sweep_2026-12.csv), 1-, 2- and 3-joint in turn: designs the check "
+                         "is not vacuous on")
     ap.add_argument("--check", type=int, default=3, help="poses checked per hand (largest refined radii)")
     ap.add_argument("--nx", type=int, default=12)
     ap.add_argument("--ny", type=int, default=6)
@@ -132,7 +155,7 @@ def main() -> None:
     done = set()
     if out.exists():
         done = {json.loads(line)["hand"] for line in out.read_text().splitlines() if line.strip()}
-    hs, cfg = hands(args.extra)
+    hs, cfg = hands(args.extra, informative=args.informative)
     njoints = {name: max(f.n_joints for f in hand.fingers) for name, hand in hs}
     order = sorted(range(len(hs)), key=lambda k: njoints[hs[k][0]])  # the cheap ones first
     for k in order:
