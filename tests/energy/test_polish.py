@@ -13,17 +13,23 @@ from cagekit.energy.polish import polish_energy
 from tests.energy.test_fast import _agreement_records
 
 
+def _group(grp):
+    """(finger, shape, poses (3, 3), set points (3, n), engine energies (3, 3), engine alphas (3, 3, n)) of one
+    (finger, object) group of test_fast's records: 3 set points x 3 poses, set point major."""
+    poses = np.array([r["pose"] for r in grp[:3]])
+    thetas = np.array([grp[3 * i]["theta"] for i in range(3)])
+    E = np.array([[grp[3 * i + p]["fast"] for p in range(3)] for i in range(3)])
+    A = np.array([[grp[3 * i + p]["fast_alpha"] for p in range(3)] for i in range(3)])
+    return grp[0]["finger"], grp[0]["shape"], poses, thetas, E, A
+
+
 @pytest.fixture(scope="module")
 def polished():
     recs = _agreement_records(independent=True)
     out = []
     for g in range(0, len(recs), 9):  # 3 set points x 3 poses per (finger, object), set point major
         grp = recs[g:g + 9]
-        f, shape = grp[0]["finger"], grp[0]["shape"]
-        poses = np.array([r["pose"] for r in grp[:3]])
-        thetas = np.array([grp[3 * i]["theta"] for i in range(3)])
-        E = np.array([[grp[3 * i + p]["fast"] for p in range(3)] for i in range(3)])
-        A = np.array([[grp[3 * i + p]["fast_alpha"] for p in range(3)] for i in range(3)])
+        f, shape, poses, thetas, E, A = _group(grp)
         Ep, Ap = polish_energy(f, shape, poses, thetas, E, A)
         for i in range(3):
             for p in range(3):
@@ -89,14 +95,9 @@ def test_polish_of_a_pose_does_not_depend_on_the_poses_polished_with_it():
     recs = _agreement_records(independent=True)
     checked = 0
     for g in range(0, len(recs), 9):
-        grp = recs[g:g + 9]
-        f, shape = grp[0]["finger"], grp[0]["shape"]
+        f, shape, poses, thetas, E, A = _group(recs[g:g + 9])
         if f.n_joints < 2:
             continue
-        poses = np.array([r["pose"] for r in grp[:3]])
-        thetas = np.array([grp[3 * i]["theta"] for i in range(3)])
-        E = np.array([[grp[3 * i + p]["fast"] for p in range(3)] for i in range(3)])
-        A = np.array([[grp[3 * i + p]["fast_alpha"] for p in range(3)] for i in range(3)])
         together, _ = polish_energy(f, shape, poses, thetas, E, A)
         for i in range(3):
             for p in range(3):
