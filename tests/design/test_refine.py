@@ -32,7 +32,7 @@ def _row(i, topo, score):
 def test_candidates_take_each_topologys_best_in_a_stable_order():
     rows = [_row("a", "RR", 0.1), _row("b", "RR", 0.3), _row("c", "RR", None), _row("d", "RR", 0.3),
             _row("e", "P", 0.0), _row("f", "P", 0.0)]
-    assert [i for i, _ in candidates(rows, 2)] == ["e", "f", "b", "d"]  # topologies sorted; ties by id
+    assert [i for i, _ in candidates(rows, 2)] == ["e", "f", "b", "d"]  # topologies by joints, then name; ties by id
     assert [i for i, _ in candidates(rows, 5)] == ["e", "f", "b", "d", "a", "c"]  # unscored last
 
 

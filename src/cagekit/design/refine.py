@@ -28,7 +28,8 @@ DEFAULT_TOP = 3
 
 
 def candidates(rows: list[dict], top: int) -> list[tuple[str, dict]]:
-    """The ``top`` best screened designs of each topology, as (id, params), in a stable order.
+    """The ``top`` best screened designs of each topology, as (id, params), in a stable order: topologies by
+    joints per finger, then by name (the cheaper first, so an interrupted stage has scored whole joint counts).
 
     ``rows`` are stored designs (:func:`cagekit.design.store.read_store`); a design without a score
     ranks last; ties go by id.
@@ -37,7 +38,7 @@ def candidates(rows: list[dict], top: int) -> list[tuple[str, dict]]:
     for r in rows:
         by.setdefault(r["params"]["topology"], []).append(r)
     out = []
-    for t in sorted(by):
+    for t in sorted(by, key=lambda t: (len(t), t)):
         ranked = sorted(by[t], key=lambda r: (r["score"] is None, -(r["score"] or 0.0), r["id"]))
         out.extend((r["id"], r["params"]) for r in ranked[:top])
     return out
