@@ -32,10 +32,9 @@ COARSE = {2: (31, 21), 3: (13, 11, 11)}
 COARSE_STARTS = 3
 #: A coarse seed whose value w . alpha lies more than this many coarse cells (sum_j w_j * step_j) below the best
 #: found so far is not solved, nor are the (lower) ones after it.  Measured on the 2-joint circle's refinement
-#: (RR-p0.500-d0.400, 12,571 coarse solves): the seeds this skips (51%) never improved the best by more than
-#: 1.6e-8 cells (the same optimum, reached to SLSQP's precision); the seeds that found another basin lay at
-#: most 3.7 cells below the best, so the filter is applied to the seeds' *starting* values with one cell to spare
-#: only where the best was already reached.
+#: (RR-p0.500-d0.400, 12,571 coarse solves): solved, the seeds this skips (51%) would have raised the best by at
+#: most 1.6e-8 cells (they return to the best's own optimum, to SLSQP's precision); at a margin of 5 cells none
+#: would be skipped.
 COARSE_MARGIN = 1.0
 
 
@@ -153,8 +152,7 @@ def _component_seeds(finger, shape, pose, theta, starts) -> list[tuple[np.ndarra
     cand = np.argwhere(comp & below)
     if len(cand) == 0:
         return []
-    values = (mesh[tuple(cand.T)] * finger.weights).sum(-1)
-    order = np.argsort(-values, kind="stable")
+    order = np.argsort(-(mesh[tuple(cand.T)] * finger.weights).sum(-1), kind="stable")
     out = []
     for c in spread_seeds(cand, order, COARSE_STARTS):
         s = mesh[tuple(c)]
