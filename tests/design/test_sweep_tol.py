@@ -115,7 +115,7 @@ def test_refinement_stage_refined_to_a_tolerance_prunes_by_the_screening(tmp_pat
     assert len(screened) == 6 and len(refined) == 2  # R: one design per p; RR: 2 p x 2 d
     assert sorted(r["id"] for r in refined) == sorted(i for i, _ in candidates(screened, 1))
     r = summary["refine"]
-    assert r["tol"] == TOL and r["pruned"] == 4 and "4 of 6 are pruned" in r["rule"]
+    assert r["tol"] == TOL and r["pruned"] == 4 and r["candidates"] == 2 and "4 of 6 are pruned" in r["rule"]
     cfg = load_planar_config(str(tmp_path / "c.yaml"), tol=TOL).to_dict()
     designs = {d.id: d for d in load_planar_config(str(tmp_path / "c.yaml")).designs()}
     for row in refined:  # the stage's score is the refined score of the design, bit for bit

@@ -152,11 +152,14 @@ def planar_summary(rows: list[dict], elapsed: float, refined: list[dict] | None 
         out["refine"] = {"designs": len(refined), "top": (refine_config or {}).get("refine_top"),
                          "per_joint": (refine_config or {}).get("per_joint")}
         if (refine_config or {}).get("tol") is not None:
+            from cagekit.design.refine import candidates
+
             k = refine_config["refine_top"]
-            out["refine"].update({"tol": refine_config["tol"], "pruned": len(rows) - len(refined),
+            kept = len(candidates(rows, k))  # the stage's designs once complete (``designs``: scored so far)
+            out["refine"].update({"tol": refine_config["tol"], "candidates": kept, "pruned": len(rows) - kept,
                                   "rule": f"the {k} best designs of each topology by the uniform screening's H "
                                           f"({refine_config.get('per_joint')} set points per joint) are refined "
-                                          f"to tol {refine_config['tol']:g}; the other {len(rows) - len(refined)} "
+                                          f"to tol {refine_config['tol']:g}; the other {len(rows) - kept} "
                                           f"of {len(rows)} are pruned"})
     return out
 
