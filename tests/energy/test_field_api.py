@@ -54,3 +54,31 @@ def test_gradient_docstring_states_sign_shape_and_nan():
     assert "-grad_q U" in doc and "(n, nx, ny, nb, 3)" in doc and "NaN" in doc
     assert "NaN" in EnergyField.energy.__doc__
     assert "not an array shape" in EnergyField.__doc__
+
+
+def test_polish_engine_field_is_the_reference_solvers_within_1e_8_u_max():
+    """``compute_field(..., engine="polish")``: the fast engine's answers polished; against the reference solver's
+    field of the same hand, object, grid and set points (an independent solve of every pair), within 1e-8 of a
+    finger's U_max, never above the fast engine's, NaN where the reference's is."""
+    from cagekit.design.planar import PlanarConfig
+    from cagekit.energy.field import PoseGrid, compute_field, setpoint_grid
+    from cagekit.geometry.shapes import parse_object
+
+    hand = {d.id: d for d in PlanarConfig().designs()}["RRP-p0.250-d0.400-phi1.571"].hand()
+    shape = parse_object("circle:radius=0.275")
+    grid = PoseGrid(np.linspace(-0.6, 0.6, 4), np.linspace(0.3, 0.8, 3), np.array([0.0]))
+    sps = setpoint_grid(hand, 2)
+    fields = {e: compute_field(hand, shape, grid, finger_setpoints=sps, engine=e, sizes=[(25, 13, 13)] * 2)
+              for e in ("fast", "polish", "reference")}
+    assert fields["polish"].engine == "polish" and fields["polish"].meta == {"independent": True}
+    contact, engine_off = 0, 0.0
+    for k, f in enumerate(hand.fingers):
+        fast, pol, ref = (fields[e].finger_energy[k] for e in ("fast", "polish", "reference"))
+        assert np.array_equal(np.isnan(pol), np.isnan(ref))
+        ok = np.isfinite(ref)
+        assert np.all(np.abs(pol[ok] - ref[ok]) <= 1e-8 * f.u_max)
+        assert np.all(pol[ok] <= fast[ok] + 1e-12)
+        contact += int(np.count_nonzero(ref[ok] > 0))
+        engine_off = max(engine_off, float(np.max(np.abs(fast[ok] - ref[ok]))) / f.u_max)
+    print(f"contact pairs {contact}, fast engine vs reference up to {engine_off:.3g} U_max")
+    assert contact >= 20 and engine_off > 1e-6  # the comparison is not vacuous: the polish had errors to remove

@@ -36,8 +36,10 @@ def register(subparsers) -> None:
     p.add_argument("--per-joint", type=int, default=10, metavar="N",
                    help="set points per joint, evenly spaced over its range (default 10: 100 inputs per "
                         "two-joint finger)")
-    p.add_argument("--engine", choices=("fast", "reference"), default="fast",
-                   help="fast: the compiled engine (default); reference: the direct optimiser (very slow)")
+    p.add_argument("--engine", choices=("fast", "polish", "reference"), default="fast",
+                   help="fast: the compiled engine (default); polish: its answers in contact polished by a local "
+                        "solve of the reference program (the model's energies, 6-10x cheaper than reference); "
+                        "reference: the direct optimiser (very slow)")
     p.add_argument("--out", required=True, metavar="FIELD.npz", help="where to write the field (.npz)")
     p.add_argument("--json", action="store_true",
                    help="print a JSON summary {out, poses, valid_poses, inputs, elapsed_s} on stdout")

@@ -230,7 +230,12 @@ def compute_field(hand: Hand | str, shape: Shape | str, grid: PoseGrid | None = 
         Hand set points.  Or:
     finger_setpoints : list of (S_k, n_k) float, optional
         Per-finger set points; the hand inputs are their Cartesian product.
-    engine : {"fast", "reference"}
+    engine : {"fast", "polish", "reference"}
+        ``"polish"``: the fast engine (independent mode) with every answer in contact polished by a local solve
+        of the reference program (:func:`cagekit.energy.polish.polish_energy`; tendon-coupled fingers: the
+        reference solver), i.e. the model's own energies at about 1/6-1/10 of the reference solver's cost: the
+        fast engine's closing moves miss configurations reached around the object (up to 0.67 U_max at 0.5% of
+        one design's contact pairs, docs/design.md).
     displaced : bool
         Keep the displaced configurations.
     sizes : per-finger joint-grid resolutions for the fast engine (default per finger).
@@ -265,7 +270,7 @@ def compute_field(hand: Hand | str, shape: Shape | str, grid: PoseGrid | None = 
     poses = grid.flat
     keep = None if palm_poses else (shape_min_y(shape, grid.poses) >= -1e-9).ravel()
     energies, disps = [], []
-    mirror = _mirror_map(grid, shape) if engine == "fast" else None
+    mirror = _mirror_map(grid, shape) if engine in ("fast", "polish") else None
     for k, (f, sp) in enumerate(zip(hand.fingers, sps)):
         twin = _mirror_twin(hand, sps, k) if mirror is not None and (sizes is None or sizes[k] == sizes[0]) else None
         if twin is not None:
@@ -283,11 +288,20 @@ def compute_field(hand: Hand | str, shape: Shape | str, grid: PoseGrid | None = 
 
             def solve(P, f=f, sp=sp, sz=sz):
                 return finger_energy(f, shape, P, sp, sizes=sz, independent=independent)
-        elif engine == "reference":
+        elif engine == "polish" and f.coupling is None:
+            sz = None if sizes is None else sizes[k]
+
+            def solve(P, f=f, sp=sp, sz=sz):
+                from cagekit.energy.fast import finger_energy
+                from cagekit.energy.polish import polish_energy
+
+                E, D = finger_energy(f, shape, P, sp, sizes=sz, independent=True)
+                return polish_energy(f, shape, P, sp, E, D)
+        elif engine in ("reference", "polish"):  # the polish of a tendon-coupled finger is the reference solver
             def solve(P, f=f, sp=sp, k=k):
                 return _reference_finger(f, shape, P, sp, progress=progress, label=f"finger {k + 1}")
         else:
-            raise UserError(f"unknown engine {engine!r}; allowed: fast, reference", source="--engine")
+            raise UserError(f"unknown engine {engine!r}; allowed: fast, polish, reference", source="--engine")
         if keep is None:
             e, d = solve(poses)
         else:
@@ -296,7 +310,7 @@ def compute_field(hand: Hand | str, shape: Shape | str, grid: PoseGrid | None = 
             e[:, keep], d[:, keep] = solve(poses[keep])
         energies.append(e.reshape((len(sp),) + grid.shape))
         disps.append(d.reshape((len(sp),) + grid.shape + (f.n_joints,)) if displaced else None)
-    meta = {"independent": True} if independent and engine == "fast" else {}
+    meta = {"independent": True} if (independent and engine == "fast") or engine == "polish" else {}
     return EnergyField(hand, shape, grid, tuple(sps), tuple(energies), index,
                        tuple(disps) if displaced else None, engine, __version__, meta)
 
