@@ -131,6 +131,10 @@ def test_refinement_stage_refined_to_a_tolerance_prunes_by_the_screening(tmp_pat
     assert main(["plot", "sweep", str(out), "--out", str(tmp_path / "sweep.png")]) == 0
     assert (tmp_path / "sweep_ranking.png").stat().st_size > 10_000
     capsys.readouterr()
+    assert main(["report", "--planar", str(out), "--out", str(tmp_path / "rep")]) == 0
+    report = (tmp_path / "rep" / "report.md").read_text()
+    rr = summary["by_topology"]["RR"]
+    assert "4 of 6 are pruned" in report and f"{rr['best_H']:.5g} +- {rr['best_H_err']:.2g}" in report
     assert main(["sweep", "export", str(out), "--refine-tol", "--out", str(tmp_path / "r.csv")]) == 0
     assert len((tmp_path / "r.csv").read_text().splitlines()) == 3
     # both refinements share the file: the uniform one added by resuming, the screening not scored again

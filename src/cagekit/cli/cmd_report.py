@@ -60,7 +60,11 @@ def run(args) -> int:
         lines += ["## Planar design space", "", f"{s['designs']} designs from `{args.planar}`; "
                   f"{planar_definition(meta['config'])}.", "",
                   "![planar design space](planar_design_space.png)", ""]
-        if refined:
+        if refined and "tol" in s["refine"]:
+            lines += [f"Refinement stage, refined to a tolerance: {s['refine']['rule']} ({s['refine']['designs']} "
+                      "scored so far); the best H below is the refined one with its error (the figure shows the "
+                      "screening).", ""]
+        elif refined:
             from cagekit.design.refine import describe_levels
 
             lines += [f"Refinement stage: the {s['refine']['top']} best screened designs of each topology re-scored "
@@ -70,6 +74,8 @@ def run(args) -> int:
         order = sorted(s["by_topology"].items(), key=lambda kv: -(kv[1]["best_H"] or 0.0))
         for t, v in order:
             H = "n/a" if v["best_H"] is None else f"{v['best_H']:.5g}"
+            if v.get("best_H_err") is not None:
+                H += f" +- {v['best_H_err']:.2g}" + (f" (tied: {len(v['tied'])})" if v.get("tied") else "")
             lines.append(f"| {t} | {v['designs']} | {H} | `{v['best_id']}` |")
         lines.append("")
     if args.passive:
