@@ -53,3 +53,28 @@ def test_tol_given_without_a_value_is_the_issues_default_of_one_percent(argv, de
     assert getattr(build_parser().parse_args(argv), dest) == 0.01
     assert getattr(build_parser().parse_args(argv + ["0.05"]), dest) == 0.05
     assert getattr(build_parser().parse_args(argv[:-1]), dest) is None  # not given: off
+
+
+def test_metric_engine_polish_gives_the_reference_solvers_scores(capsys):
+    """``cagekit metric --engine polish``: the uniform scores of polished energies, the same as the reference
+    solver's field gives (its energies within 1e-8 U_max: tests/energy/test_field_api.py) to 1e-6 relative."""
+    argv = ["metric", "builtin:t42f", "--object", "circle:radius=0.2", "--nx", "5", "--ny", "4", "--nbeta", "1",
+            "--per-joint", "3", "--json"]
+    got = {}
+    for engine in ("fast", "polish", "reference"):
+        assert main(argv + ["--engine", engine]) == 0
+        got[engine] = json.loads(capsys.readouterr().out)
+        assert got[engine]["engine"] == engine
+    ref, pol = got["reference"], got["polish"]
+    assert ref["M_avg"] > 0
+    for key in ("H", "M_avg"):
+        assert pol[key] == pytest.approx(ref[key], rel=1e-6, abs=1e-12)
+    # not vacuous: the fast engine's H is off by 5e-5 relative here (measured), the polish's by 5e-9
+    assert abs(got["fast"]["H"] - ref["H"]) > 100 * abs(pol["H"] - ref["H"])
+
+
+@pytest.mark.parametrize("extra", [["--engine", "polish", "--tol", "0.05"]])
+def test_metric_engine_with_tol_exits_2(capsys, extra):
+    rc = main(["metric", "builtin:t42f", "--object", "circle:radius=0.2", "--nx", "5", "--ny", "4", *extra])
+    err = capsys.readouterr().err
+    assert rc == 2 and "--engine" in err and "Traceback" not in err

@@ -69,6 +69,11 @@ def register(subparsers) -> None:
     p.add_argument("--per-valid-pose", action="store_true",
                    help="divide each object's sum of radii by the hand's own count of valid poses instead of by the "
                         "workspace size, the grid poses free of the palm (the default, the same for every hand)")
+    p.add_argument("--engine", choices=("fast", "polish", "reference"), default="fast",
+                   help="planar hands, uniform grid: fast (the compiled engine, default); polish (its answers in "
+                        "contact polished by a local solve of the reference program: the model's own energies, "
+                        "where the fast engine's closing moves can stop short of a configuration reached around the "
+                        "object; several times slower); reference (the direct optimiser; very slow)")
     p.add_argument("--tol", type=float, default=None, nargs="?", const=0.01, metavar="TOL",
                    help="planar hands: refine the actuation inputs per pose until each radius is within the relative "
                         "tolerance TOL (0 < TOL < 1; e.g. 0.01) and report H_err, and H_O_err per object "
@@ -117,6 +122,11 @@ def run(args) -> int:
     if is_spatial_ref(args.hand):  # spatial hands: 6-D M_avg (cagekit.cli._spatial_metric)
         from cagekit.cli._spatial_metric import run_spatial_metric
 
+        if args.engine != "fast":
+            from cagekit.errors import UserError
+
+            raise UserError("applies to planar hands; spatial hands use the spatial engine (--preset)",
+                            source="--engine")
         return run_spatial_metric(args)
     from cagekit.cli._args import check_nbeta, load_hand_arg, load_object_arg, positive_int
     from cagekit.cli._checks import memory_error
@@ -138,18 +148,22 @@ def run(args) -> int:
                       source="--per-joint", lower="--per-joint (the set points per joint) or the pose grid (--nx, "
                       "--ny, --nbeta)")
     if args.tol is not None:
+        if args.engine != "fast":
+            raise UserError("applies to the uniform grid; --tol already verifies the inputs that decide each radius "
+                            "by a continuous solve of the reference program", source="--engine")
         return _run_refined(args, hand, shapes, nx, ny, nb)
     t0 = time.perf_counter()
     try:
         if args.containment and args.no_containment:
             raise UserError("give one of --containment and --no-containment", source="--containment")
         res = hand_scores(hand, shapes, nx=nx, ny=ny, nbeta=nb, per_joint=per, containment=args.containment,
-                          normalisation="per_valid_pose" if args.per_valid_pose else "workspace")
+                          normalisation="per_valid_pose" if args.per_valid_pose else "workspace", engine=args.engine)
     except MemoryError as exc:
         raise memory_error(exc) from None
     elapsed = time.perf_counter() - t0
     out = res.to_dict(specs=args.object)
     out["grid"] = {"nx": nx, "ny": ny, "nbeta": nb, "per_joint": per}  # the scores depend on it
+    out["engine"] = args.engine
     for o, sc in zip(out["objects"], res.objects):
         o["grid"] = pose_grid_dict(sc.grid)
     warn_never_valid(out)
