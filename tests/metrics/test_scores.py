@@ -180,8 +180,8 @@ def test_hand_scores_and_the_json_contract(capsys):
         argv += ["--object", s]
     assert main(argv) == 0
     out = json.loads(capsys.readouterr().out)
-    assert list(out) == ["H", "M_avg", "U_max", "normalisation", "containment", "objects", "grid"]
-    assert out["normalisation"] == "workspace" and out["containment"] is False
+    assert list(out) == ["H", "M_avg", "U_max", "normalisation", "containment", "objects", "grid", "engine"]
+    assert out["normalisation"] == "workspace" and out["containment"] is False and out["engine"] == "fast"
     assert out["grid"] == {"nx": 8, "ny": 5, "nbeta": 3, "per_joint": PER_JOINT}  # the scores depend on it
     assert [o["object"] for o in out["objects"]] == specs
     for o in out["objects"]:
@@ -198,7 +198,7 @@ def test_hand_scores_and_the_json_contract(capsys):
     hand = t42f()
     shapes = [circle(0.15), square(0.3)]
     res = hand_scores(hand, shapes, grids=[small_grid(hand, s) for s in shapes], per_joint=PER_JOINT)
-    del out["grid"]
+    del out["grid"], out["engine"]  # the command's own settings, not the library result's
     for o in out["objects"]:
         del o["grid"]
     assert res.to_dict(specs) == out
