@@ -289,14 +289,10 @@ def compute_field(hand: Hand | str, shape: Shape | str, grid: PoseGrid | None = 
             def solve(P, f=f, sp=sp, sz=sz):
                 return finger_energy(f, shape, P, sp, sizes=sz, independent=independent)
         elif engine == "polish" and f.coupling is None:
-            sz = None if sizes is None else sizes[k]
+            from cagekit.energy.polish import polished_finger_energy
 
-            def solve(P, f=f, sp=sp, sz=sz):
-                from cagekit.energy.fast import finger_energy
-                from cagekit.energy.polish import polish_energy
-
-                E, D = finger_energy(f, shape, P, sp, sizes=sz, independent=True)
-                return polish_energy(f, shape, P, sp, E, D)
+            def solve(P, f=f, sp=sp, sz=None if sizes is None else sizes[k]):
+                return polished_finger_energy(f, shape, P, sp, sizes=sz)
         elif engine in ("reference", "polish"):  # the polish of a tendon-coupled finger is the reference solver
             def solve(P, f=f, sp=sp, k=k):
                 return _reference_finger(f, shape, P, sp, progress=progress, label=f"finger {k + 1}")

@@ -22,7 +22,7 @@ from __future__ import annotations
 import numpy as np
 from scipy import optimize
 
-__all__ = ["polish_energy"]
+__all__ = ["polish_energy", "polished_finger_energy"]
 
 #: Starts closer than this (rad or length units, max norm) to an earlier start are dropped.
 SEED_GAP = 1e-3
@@ -115,6 +115,15 @@ def polish_energy(finger, shape, poses, setpoints, energy, displaced, *, coarse:
                         best, D[i, p] = got
             E[i, p] = min(E[i, p], max(0.0, float(w @ th) - best))
     return E, D
+
+
+def polished_finger_energy(finger, shape, poses, setpoints, *, sizes=None) -> tuple[np.ndarray, np.ndarray]:
+    """The fast engine's answers (independent mode, joint-grid ``sizes``) of a fully actuated finger, polished:
+    :func:`cagekit.energy.fast.finger_energy` then :func:`polish_energy`; (S, P) energies, (S, P, n) alphas."""
+    from cagekit.energy.fast import finger_energy
+
+    E, D = finger_energy(finger, shape, poses, setpoints, sizes=sizes, independent=True)
+    return polish_energy(finger, shape, poses, setpoints, E, D)
 
 
 def _gap_jacobian(prob, a, theta) -> np.ndarray:

@@ -104,16 +104,17 @@ class PoseStencil:
         if solver == "reference":
             E, D = _reference(f, self.shape, self.poses, theta)
             self.exact_evaluated += E.size
-        else:
+        elif solver == "polish":
+            from cagekit.energy.polish import polished_finger_energy
+
+            E, D = polished_finger_energy(f, self.shape, self.poses, theta,
+                                          sizes=None if self.sizes is None else self.sizes[k])
+            self.exact_evaluated += E.size
+        elif solver == "engine":
             E, D = finger_energy(f, self.shape, self.poses, theta,
                                  sizes=None if self.sizes is None else self.sizes[k], independent=True)
-            if solver == "polish":
-                from cagekit.energy.polish import polish_energy
-
-                E, D = polish_energy(f, self.shape, self.poses, theta, E, D)
-                self.exact_evaluated += E.size
-            elif solver != "engine":
-                raise ValueError(f"unknown solver {solver!r}: engine, polish or reference")
+        else:
+            raise ValueError(f"unknown solver {solver!r}: engine, polish or reference")
         self.evaluated += E.size
         block = np.full((len(theta),) + self.defined.shape, np.nan)
         block[(slice(None),) + self.at] = E
