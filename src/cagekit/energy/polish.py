@@ -103,11 +103,17 @@ def polish_energy(finger, shape, poses, setpoints, energy, displaced, *, coarse:
                 return None
 
             best = float(a0 @ w)
+            if n == 1:  # one joint: the contact below theta is a root of the gap, found exactly (no SLSQP)
+                a = _first_contact(prob, a0, th)
+                if a is not None and float(a @ w) > best + 1e-15:
+                    best, D[i, p] = float(a @ w), a
+                E[i, p] = min(E[i, p], max(0.0, float(w @ th) - best))
+                continue
             starts = _seeds(a0, th)
             for seed in starts:
                 if (got := solve(seed, False, best)) is not None:
                     best, D[i, p] = got
-            if coarse and n > 1:  # one joint: one basin, the contact below theta, which the engine's alpha starts in
+            if coarse:  # fingers of two or more joints (one joint returned above)
                 for seed, value in _component_seeds(finger, shape, poses[p], th, starts):
                     if value < best - COARSE_MARGIN * cell:
                         break  # this seed and the lower ones after it (see COARSE_MARGIN)
@@ -124,6 +130,41 @@ def polished_finger_energy(finger, shape, poses, setpoints, *, sizes=None) -> tu
 
     E, D = finger_energy(finger, shape, poses, setpoints, sizes=sizes, independent=True)
     return polish_energy(finger, shape, poses, setpoints, E, D)
+
+
+def _first_contact(prob, a0, theta) -> np.ndarray | None:
+    """One joint: the first configuration beyond the engine's ``a0`` (1-vector) toward ``theta`` at which the
+    finger touches the object, to ~1e-14 rad by Brent's method on the gap, or ``theta`` when the motion there is
+    free; None when ``a0`` is not strictly free or the result is not joined to ``a0`` by a free motion.
+
+    This is the reference program's optimum in one dimension (the energy w (theta - alpha) falls as alpha rises,
+    and the open component within [lo, theta] is the interval up to the first contact), which SLSQP found by
+    about a hundred times more work (measured: the same energies to 1e-12 U_max, tests/energy/test_polish.py).
+    The engine's alpha lies within one cell of its joint grid below the contact, so the bracket is found by
+    doubling a step of 1e-3 of the joint range from ``a0``."""
+    from scipy.optimize import brentq
+
+    lo_a, th = float(a0[0]), float(theta[0])
+    g = lambda x: prob.gap(np.array([x]))  # noqa: E731
+    if g(lo_a) <= 0.0:
+        return None  # already touching (the engine's bisection ends on the free side; nothing to gain)
+    step = 1e-3 * max(th - lo_a, 1e-12)
+    hi_a = lo_a
+    while True:
+        nxt = min(th, hi_a + step)
+        if g(nxt) < 0.0:
+            lo_a, hi_a = hi_a, nxt
+            break
+        if nxt >= th:
+            a = np.array([th])
+            return a if prob.path_free(a0, a) else None
+        hi_a, step = nxt, 2.0 * step
+    root = brentq(g, lo_a, hi_a, xtol=1e-15, rtol=4.0 * np.finfo(float).eps, maxiter=200)
+    back = 1e-15 * max(1.0, abs(root))
+    while g(root) < 0.0 and root - back > lo_a:  # step back to the free side of the root
+        root, back = root - back, 2.0 * back
+    a = np.array([root if g(root) >= 0.0 else lo_a])
+    return a if prob.path_free(a0, a) else None
 
 
 def _gap_jacobian(prob, a, theta) -> np.ndarray:
@@ -150,17 +191,16 @@ def _component_seeds(finger, shape, pose, theta, starts) -> list[tuple[np.ndarra
     (:func:`cagekit.energy.reference.open_component`, the reference solver's global pass on this coarser grid, the
     set point inserted on each axis), spread 3 cells apart, each farther than :data:`SEED_GAP` from the other
     ``starts``."""
+    from cagekit.energy.coarse_component import box_component
     from cagekit.energy.refprogram import coarse_axes_through, spread_seeds
-    from cagekit.energy.reference import open_component
 
     n = finger.n_joints
     axes = coarse_axes_through(finger.lo, finger.hi, theta, COARSE.get(n, (9,) * n))
-    mesh = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1)
-    below = np.all(mesh <= theta + 1e-12, axis=-1)
-    comp = open_component(finger, shape, pose, axes, mesh, below)
-    cand = np.argwhere(comp & below)
+    comp, sub = box_component(finger, shape, pose, axes, theta)
+    cand = np.argwhere(comp)
     if len(cand) == 0:
         return []
+    mesh = np.stack(np.meshgrid(*sub, indexing="ij"), axis=-1)
     order = np.argsort(-(mesh[tuple(cand.T)] * finger.weights).sum(-1), kind="stable")
     out = []
     for c in spread_seeds(cand, order, COARSE_STARTS):
