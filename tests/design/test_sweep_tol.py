@@ -112,10 +112,14 @@ def test_refinement_stage_refined_to_a_tolerance_prunes_by_the_screening(tmp_pat
     _, screened = read_store(out)
     _, refined = read_store(out, "refine_tol")
     assert read_store(out, "refine")[1] == []  # the uniform refinement stage is another stage
-    assert len(screened) == 6 and len(refined) == 2  # R: one design per p; RR: 2 p x 2 d
-    assert sorted(r["id"] for r in refined) == sorted(i for i, _ in candidates(screened, 1))
+    kept = candidates(screened, 1, ties=True)
+    r_scores = [x["score"] for x in screened if x["params"]["topology"] == "R"]
+    assert len(r_scores) == 2 and r_scores[0] == r_scores[1] == 0.0  # R screens at 0: both tied at the cut
+    assert len(screened) == 6 and len(refined) == len(kept) == 3  # R: one design per p (both); RR: 2 p x 2 d
+    assert sorted(r["id"] for r in refined) == sorted(i for i, _ in kept)
     r = summary["refine"]
-    assert r["tol"] == TOL and r["pruned"] == 4 and r["candidates"] == 2 and "4 of 6 are pruned" in r["rule"]
+    assert r["tol"] == TOL and r["pruned"] == 3 and r["candidates"] == 3 and "3 of 6 are pruned" in r["rule"]
+    assert "every design tied with the 1th" in r["rule"]
     cfg = load_planar_config(str(tmp_path / "c.yaml"), tol=TOL).to_dict()
     designs = {d.id: d for d in load_planar_config(str(tmp_path / "c.yaml")).designs()}
     for row in refined:  # the stage's score is the refined score of the design, bit for bit
@@ -124,8 +128,15 @@ def test_refinement_stage_refined_to_a_tolerance_prunes_by_the_screening(tmp_pat
         assert row["extra"]["tol"] == TOL and again.score == row["score"]
         assert again.extra["H_err"] == row["extra"]["H_err"]
         e = summary["by_topology"][row["params"]["topology"]]
-        assert e["best_id"] == row["id"] and e["best_H"] == row["score"] and e["best_H_err"] == row["extra"]["H_err"]
-        assert e["best_screen_rank"] == 1 and e["best_at_cut"] is True  # top 1 of 2 or 4: the best is at the cut
+        mine = [x for x in refined if x["params"]["topology"] == row["params"]["topology"]]
+        if row["id"] != e["best_id"]:
+            assert len(mine) > 1 and row["score"] <= e["best_H"]
+            continue
+        assert e["best_H"] == row["score"] and e["best_H_err"] == row["extra"]["H_err"]
+        if row["params"]["topology"] == "RR":  # top 1 of 4: the best is at the cut, 3 pruned below it
+            assert e["best_screen_rank"] == 1 and e["best_at_cut"] is True
+        else:  # R: both kept (tied), none pruned, so nothing lies below the cut
+            assert e["best_at_cut"] is False
     assert summary["by_topology"]["RR"]["best_H"] > 0.0  # the RR circle is not vacuous
     assert summary["best"]["H_err"] is not None
     assert main(["plot", "sweep", str(out), "--out", str(tmp_path / "sweep.png")]) == 0
@@ -134,13 +145,14 @@ def test_refinement_stage_refined_to_a_tolerance_prunes_by_the_screening(tmp_pat
     assert main(["report", "--planar", str(out), "--out", str(tmp_path / "rep")]) == 0
     report = (tmp_path / "rep" / "report.md").read_text()
     rr = summary["by_topology"]["RR"]
-    assert "4 of 6 are pruned" in report and f"{rr['best_H']:.5g} +- {rr['best_H_err']:.2g}" in report
+    assert "3 of 6 are pruned" in report and f"{rr['best_H']:.5g} +- {rr['best_H_err']:.2g}" in report
     assert main(["sweep", "export", str(out), "--refine-tol", "--out", str(tmp_path / "r.csv")]) == 0
-    assert len((tmp_path / "r.csv").read_text().splitlines()) == 3
-    # both refinements share the file: the uniform one added by resuming, the screening not scored again
+    assert len((tmp_path / "r.csv").read_text().splitlines()) == 4  # header and the 3 refined designs
+    # both refinements share the file: the uniform one added by resuming (its top 1, without ties), the screening
+    # not scored again
     rc = main(["sweep", "planar", "--config", str(tmp_path / "c.yaml"), "--refine-top", "1", "--out", str(out),
                "--resume", "--workers", "1", "--no-progress", "--json"])
-    assert rc == 0 and len(read_store(out, "refine")[1]) == 2 and len(read_store(out, "refine_tol")[1]) == 2
+    assert rc == 0 and len(read_store(out, "refine")[1]) == 2 and len(read_store(out, "refine_tol")[1]) == 3
 
 
 @pytest.mark.parametrize("extra", [["--refine-tol", "0"], ["--refine-tol", "0.05", "--tol", "0.05"],
@@ -152,3 +164,20 @@ def test_bad_refine_tol_exits_2(tmp_path, capsys, extra):
     err = capsys.readouterr().err
     assert rc == 2 and "Traceback" not in err and "--refine-tol" in err
     assert not (tmp_path / "bad.sqlite").exists()
+
+
+def test_candidates_keep_the_designs_tied_with_the_last_kept_when_asked():
+    from cagekit.design.refine import candidates, cut_score
+
+    def row(i, t, score):
+        return {"id": i, "params": {"topology": t}, "score": score}
+
+    rows = [row("A1", "R", 0.0), row("A2", "R", 0.0), row("A3", "R", 0.0),
+            row("B1", "RR", 3.0), row("B2", "RR", 2.0), row("B3", "RR", 2.0), row("B4", "RR", 1.0),
+            row("C1", "PR", 5.0), row("C2", "PR", None)]
+    assert [i for i, _ in candidates(rows, 2)] == ["A1", "A2", "C1", "C2", "B1", "B2"]
+    assert [i for i, _ in candidates(rows, 2, ties=True)] == ["A1", "A2", "A3", "C1", "C2", "B1", "B2", "B3"]
+    assert [i for i, _ in candidates(rows, 1, ties=True)] == ["A1", "A2", "A3", "C1", "B1"]
+    assert cut_score(rows, "RR", 2) == (2.0, True)
+    assert cut_score(rows, "R", 1) == (0.0, False)
+    assert cut_score(rows, "PR", 1) == (5.0, True)

@@ -45,7 +45,8 @@ def register(sub) -> None:
                          "40 s per 2-joint and several minutes per 3-joint object (docs/design.md); --tol alone: 0.01")
     pl.add_argument("--refine-tol", type=float, default=None, nargs="?", const=0.01, metavar="TOL",
                     help="score the refinement stage's candidates (the --refine-top best screened designs of each "
-                         "topology, default 3) with inputs refined per pose to the relative tolerance TOL instead "
+                         "topology, default 3, and every design the screening ties with the last of them) with "
+                         "inputs refined per pose to the relative tolerance TOL instead "
                          "of refine_levels: the uniform screening prunes the rest (the summary's refine.rule and "
                          "refine.pruned say how many, and by_topology's best_screen_rank flags a best found at the "
                          "cut), the stage stores H_err and ranks each topology's best with its error and ties "
@@ -141,7 +142,14 @@ def planar_summary(rows: list[dict], elapsed: float, refined: list[dict] | None 
             if "best_H_err" in r and r["best_id"] is not None:
                 e["best_screen_rank"] = _screen_rank(rows, t, r["best_id"])
                 # a best found at the cut may have a better design just below it, pruned
-                e["best_at_cut"] = bool(top and e["best_screen_rank"] == top and e["designs"] > top)
+                if (refine_config or {}).get("tol") is not None and top:
+                    from cagekit.design.refine import cut_score
+
+                    cut, pruned = cut_score(rows, t, top)
+                    screen = next(x["score"] for x in rows if x["id"] == r["best_id"])
+                    e["best_at_cut"] = bool(pruned and screen == cut)
+                else:
+                    e["best_at_cut"] = bool(top and e["best_screen_rank"] == top and e["designs"] > top)
     out = {"designs": len(rows), "elapsed_s": round(elapsed, 3), "best": None, "by_topology": by}
     if best is not None:
         out["best"] = {"id": best["id"], **best["params"], "H": best["score"]}
@@ -155,12 +163,13 @@ def planar_summary(rows: list[dict], elapsed: float, refined: list[dict] | None 
             from cagekit.design.refine import candidates
 
             k = refine_config["refine_top"]
-            kept = len(candidates(rows, k))  # the stage's designs once complete (``designs``: scored so far)
+            kept = len(candidates(rows, k, ties=True))  # the stage's designs once complete (``designs``: so far)
             out["refine"].update({"tol": refine_config["tol"], "candidates": kept, "pruned": len(rows) - kept,
                                   "rule": f"the {k} best designs of each topology by the uniform screening's H "
-                                          f"({refine_config.get('per_joint')} set points per joint) are refined "
-                                          f"to tol {refine_config['tol']:g}; the other {len(rows) - kept} "
-                                          f"of {len(rows)} are pruned"})
+                                          f"({refine_config.get('per_joint')} set points per joint), and every "
+                                          f"design tied with the {k}th, are refined to tol "
+                                          f"{refine_config['tol']:g}; the other {len(rows) - kept} of "
+                                          f"{len(rows)} are pruned"})
     return out
 
 
@@ -278,7 +287,8 @@ def run_planar(args) -> int:
         rconf = cfg.refine_dict()
         run["resume"] = True  # the file exists now; the stage itself is new or resumed under its own hash
         stage = "refine_tol" if cfg.refine_tol is not None else "refine"
-        run_sweep("planar", candidates(rows, cfg.refine_top), scorer, args.out, rconf, limit=left, stage=stage,
+        kept = candidates(rows, cfg.refine_top, ties=cfg.refine_tol is not None)
+        run_sweep("planar", kept, scorer, args.out, rconf, limit=left, stage=stage,
                   **run)
         refined = read_store(args.out, stage)[1]
     summary = planar_summary(rows, time.perf_counter() - t0, refined, rconf)

@@ -27,12 +27,13 @@ DEFAULT_LEVELS = {"1": 25, "2": 13, "3": 7}
 DEFAULT_TOP = 3
 
 
-def candidates(rows: list[dict], top: int) -> list[tuple[str, dict]]:
+def candidates(rows: list[dict], top: int, *, ties: bool = False) -> list[tuple[str, dict]]:
     """The ``top`` best screened designs of each topology, as (id, params), in a stable order: topologies by
     joints per finger, then by name (the cheaper first, so an interrupted stage has scored whole joint counts).
 
     ``rows`` are stored designs (:func:`cagekit.design.store.read_store`); a design without a score
-    ranks last; ties go by id.
+    ranks last; ties go by id.  With ``ties``, every design whose screening score equals the ``top``-th's is kept
+    too (the refinement to a tolerance: the screening cannot order them, so the cut must not either).
     """
     by: dict[str, list[dict]] = {}
     for r in rows:
@@ -40,8 +41,22 @@ def candidates(rows: list[dict], top: int) -> list[tuple[str, dict]]:
     out = []
     for t in sorted(by, key=lambda t: (len(t), t)):
         ranked = sorted(by[t], key=lambda r: (r["score"] is None, -(r["score"] or 0.0), r["id"]))
-        out.extend((r["id"], r["params"]) for r in ranked[:top])
+        k = min(top, len(ranked))
+        if ties and 0 < k < len(ranked):
+            cut = ranked[k - 1]["score"]
+            while k < len(ranked) and ranked[k]["score"] == cut:
+                k += 1
+        out.extend((r["id"], r["params"]) for r in ranked[:k])
     return out
+
+
+def cut_score(rows: list[dict], topology: str, top: int):
+    """The screening score of the last design :func:`candidates` keeps of ``topology`` (``ties=True``), and
+    whether any design of it is pruned: (score, pruned)."""
+    mine = [r for r in rows if r["params"]["topology"] == topology]
+    kept = candidates(mine, top, ties=True)
+    last = {r["id"]: r for r in mine}[kept[-1][0]] if kept else None
+    return (None if last is None else last["score"]), len(kept) < len(mine)
 
 
 def check_levels(levels, source: str = "--config", field: str = "refine_levels") -> dict:
