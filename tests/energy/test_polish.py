@@ -108,3 +108,35 @@ def test_polish_of_a_pose_does_not_depend_on_the_poses_polished_with_it():
         if checked >= 60:
             break
     assert checked >= 60
+
+
+def test_the_compiled_sqp_polishes_as_slsqp_does(polished):
+    """The polish's local solver (cagekit.energy.local_sqp, SLSQP only where it does not converge) against scipy's
+    SLSQP alone on the same sample: never more than 1e-8 U_max worse; measured: at most 1.7e-9 worse, 2 pairs
+    differ by more than 1e-9."""
+    import cagekit.energy.polish as polish
+
+    recs = _agreement_records(independent=True)
+    by_pair = {}
+    for g in range(0, len(recs), 9):
+        f, shape, poses, thetas, E, A = _group(recs[g:g + 9])
+        if f.n_joints < 2:
+            continue
+        old = polish.SOLVER
+        try:
+            polish.SOLVER = "slsqp"
+            base, _ = polish_energy(f, shape, poses, thetas, E, A)
+        finally:
+            polish.SOLVER = old
+        by_pair[g] = (base, f.u_max)
+    worse = []
+    contact = 0
+    for g, (base, u) in by_pair.items():
+        mine = np.array([[r["polish"] for r in polished[g + 3 * i:g + 3 * i + 3]] for i in range(3)])
+        ok = np.isfinite(base)
+        assert np.array_equal(ok, np.isfinite(mine))
+        worse.append(((mine - base) / u)[ok])
+        contact += int(np.count_nonzero(base[ok] > 0))
+    worse = np.concatenate(worse)
+    assert contact >= 150
+    assert worse.max() <= 1e-8

@@ -36,6 +36,9 @@ COARSE_STARTS = 3
 #: most 1.6e-8 cells (they return to the best's own optimum, to SLSQP's precision); at a margin of 5 cells none
 #: would be skipped.
 COARSE_MARGIN = 1.0
+#: The local solver: "sqp", the compiled SQP (:mod:`cagekit.energy.local_sqp`, SLSQP where it does not converge),
+#: or "slsqp", scipy's SLSQP alone (the baseline of benchmarks/bench_polish.py).
+SOLVER = "sqp"
 
 
 def polish_energy(finger, shape, poses, setpoints, energy, displaced, *, coarse: bool = True
@@ -63,6 +66,7 @@ def polish_energy(finger, shape, poses, setpoints, energy, displaced, *, coarse:
     -------
     energy, displaced : arrays of the input shapes, each energy at most the engine's.
     """
+    from cagekit.energy.local_sqp import max_linear
     from cagekit.energy.reference import _Problem
 
     if finger.coupling is not None:
@@ -91,9 +95,14 @@ def polish_energy(finger, shape, poses, setpoints, energy, displaced, *, coarse:
             cons = [{"type": "ineq", "fun": prob.gaps, "jac": lambda a, pr=prob, t=th: _gap_jacobian(pr, a, t)}]
 
             def solve(seed, in_component, best):
-                res = optimize.minimize(lambda a: -float(a @ w), seed, jac=lambda a: -w, method="SLSQP",
-                                        bounds=bounds, constraints=cons, options={"ftol": 1e-12, "maxiter": 200})
-                a = np.clip(res.x, lo, th)
+                x, status = (None, 1) if SOLVER != "sqp" else max_linear(
+                    np.asarray(seed, dtype=float), w, lo, th, *prob.k, *prob.s, prob.px, prob.py, prob.c, prob.sn,
+                    200, 1e-12)
+                if status != 0:  # SLSQP where the compiled SQP did not converge (and for SOLVER = "slsqp")
+                    x = optimize.minimize(lambda a: -float(a @ w), seed, jac=lambda a: -w, method="SLSQP",
+                                          bounds=bounds, constraints=cons,
+                                          options={"ftol": 1e-12, "maxiter": 200}).x
+                a = np.clip(x, lo, th)
                 val = float(a @ w)
                 # admissible: joined to the engine's alpha or the open configuration, or (a component seed) to its
                 # seed, by a collision-free straight motion

@@ -1,0 +1,39 @@
+"""The compiled local SQP of the polish (cagekit.energy.local_sqp) on random fingers, objects and starts."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from cagekit.energy.local_sqp import max_linear
+from cagekit.energy.reference import _Problem
+from tests.common import random_finger, random_pose, random_setpoint, random_shape
+
+
+def test_converged_answers_are_admissible_and_no_worse_than_a_free_start():
+    """From free starts in the box: a converged answer lies in the box, is free to 1e-12, and has w . alpha at
+    least the start's; most runs converge (the polish falls back to SLSQP for the others)."""
+    converged = runs = moved = 0
+    for n in (2, 3):
+        rng = np.random.default_rng([20261221, 7, n])
+        for _ in range(20):
+            f = random_finger(rng, n)
+            shape = random_shape(rng)
+            pose = random_pose(rng, f, shape)
+            prob = _Problem(f, shape, pose)
+            for _ in range(5):
+                th = random_setpoint(rng, f)
+                x0 = f.lo + rng.random(n) * (th - f.lo)
+                if not prob.gap(x0) > 0.0:
+                    continue
+                x, status = max_linear(x0, f.weights, f.lo, th, *prob.k, *prob.s, prob.px, prob.py, prob.c,
+                                       prob.sn, 200, 1e-12)
+                runs += 1
+                if status != 0:
+                    continue
+                converged += 1
+                assert np.all(x >= f.lo - 1e-15) and np.all(x <= th + 1e-15)
+                assert prob.gap(x) >= -1e-12
+                assert x @ f.weights >= x0 @ f.weights - 1e-12
+                moved += x @ f.weights > x0 @ f.weights + 1e-6
+    print(f"{runs} runs, {converged} converged, {moved} improved")
+    assert runs >= 100 and converged >= 0.9 * runs and moved >= 0.5 * runs
