@@ -18,7 +18,7 @@ import numpy as np
 from cagekit.constants import TOL_CONTACT
 from cagekit.energy.cspace import chain_levers, config_gap
 
-__all__ = ["box_component"]
+__all__ = ["box_component", "component_seed_cells"]
 
 _SUB = np.linspace(0.0, 1.0, 18)[1:-1]
 
@@ -35,20 +35,80 @@ def box_component(finger, shape, pose, axes, theta) -> tuple[np.ndarray, list[np
     sub_axes : list of (m_j,) float
         That sub-box's axes.
     """
+    sub, dims, comp = _component(finger, shape, pose, axes, theta)
+    return comp.reshape(tuple(dims)), sub
+
+
+def _component(finger, shape, pose, axes, theta):
+    """The sub-box's axes, points per axis and flat component mask (all False for an empty sub-box)."""
     theta = np.asarray(theta, dtype=float)
     sub = [np.asarray(a, dtype=float)[np.asarray(a) <= theta[j] + 1e-12] for j, a in enumerate(axes)]
-    n = len(sub)
     dims = np.array([len(a) for a in sub], dtype=np.int64)
     if np.any(dims == 0):
-        return np.zeros(tuple(dims), dtype=bool), sub
-    width = int(dims.max())
-    ax = np.zeros((n, width))
-    for j, a in enumerate(sub):
-        ax[j, :len(a)] = a
+        return sub, dims, np.zeros(int(np.prod(dims)), dtype=bool)
+    ax = _padded(sub, dims)
     pose = np.asarray(pose, dtype=float)
     comp = _walk(ax, dims, chain_levers(finger), *finger.kernel_arrays(), *shape.kernel_arrays, float(pose[0]),
                  float(pose[1]), float(np.cos(pose[2])), float(np.sin(pose[2])), _SUB, TOL_CONTACT)
-    return comp.reshape(tuple(dims)), sub
+    return sub, dims, comp
+
+
+def _padded(sub, dims) -> np.ndarray:
+    ax = np.zeros((len(sub), int(dims.max())))
+    for j, a in enumerate(sub):
+        ax[j, :len(a)] = a
+    return ax
+
+
+def component_seed_cells(finger, shape, pose, axes, theta, starts: int, spacing: int = 3
+                         ) -> tuple[list[np.ndarray], np.ndarray]:
+    """The best ``starts`` cells of :func:`box_component` by ``w . alpha`` (highest first, ties in C order), each at
+    least ``spacing`` cells (max norm) from the earlier ones: the sub-box's axes and the cells, (k, n) int
+    (:func:`cagekit.energy.refprogram.spread_seeds` of that order, compiled with the walk)."""
+    sub, dims, comp = _component(finger, shape, pose, axes, theta)
+    if not comp.any():
+        return sub, np.zeros((0, len(sub)), dtype=np.int64)
+    return sub, _spread(comp, _padded(sub, dims), dims, np.asarray(finger.weights, dtype=float), starts, spacing)
+
+
+@nb.njit(cache=True)
+def _spread(comp, ax, dims, w, starts, spacing):
+    n = dims.shape[0]
+    stride = np.ones(n, dtype=np.int64)
+    for j in range(n - 2, -1, -1):
+        stride[j] = stride[j + 1] * dims[j + 1]
+    cells = np.nonzero(comp)[0]
+    vals = np.empty(cells.shape[0])
+    for t in range(cells.shape[0]):
+        r = cells[t]
+        v = 0.0
+        for j in range(n):
+            v += ax[j, r // stride[j]] * w[j]
+            r %= stride[j]
+        vals[t] = -v
+    order = np.argsort(vals, kind="mergesort")
+    out = np.empty((starts, n), dtype=np.int64)
+    k = 0
+    c = np.empty(n, dtype=np.int64)
+    for t in range(order.shape[0]):
+        r = cells[order[t]]
+        for j in range(n):
+            c[j] = r // stride[j]
+            r %= stride[j]
+        far = True
+        for u in range(k):
+            m = 0
+            for j in range(n):
+                m = max(m, abs(c[j] - out[u, j]))
+            if m < spacing:
+                far = False
+                break
+        if far:
+            out[k] = c
+            k += 1
+            if k >= starts:
+                break
+    return out[:k]
 
 
 @nb.njit(cache=True)

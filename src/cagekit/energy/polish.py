@@ -98,6 +98,11 @@ def polish_energy(finger, shape, poses, setpoints, energy, displaced, *, coarse:
                 x, status = (None, 1) if SOLVER != "sqp" else max_linear(
                     np.asarray(seed, dtype=float), w, lo, th, *prob.k, *prob.s, prob.px, prob.py, prob.c, prob.sn,
                     200, 1e-12)
+                if status == 2 and prob.gap(seed) < -1e-7:
+                    # a start inside the object whose linearised way out lies beyond theta: SLSQP from such
+                    # starts never gave a better admissible answer in the RR / RRP refinements' recorded calls
+                    # (29,211 energies: without them none changed by more than 5.4e-13 U_max), at 2.8 ms each
+                    return None
                 if status != 0:  # SLSQP where the compiled SQP did not converge (and for SOLVER = "slsqp")
                     x = optimize.minimize(lambda a: -float(a @ w), seed, jac=lambda a: -w, method="SLSQP",
                                           bounds=bounds, constraints=cons,
@@ -200,22 +205,34 @@ def _component_seeds(finger, shape, pose, theta, starts) -> list[tuple[np.ndarra
     (:func:`cagekit.energy.reference.open_component`, the reference solver's global pass on this coarser grid, the
     set point inserted on each axis), spread 3 cells apart, each farther than :data:`SEED_GAP` from the other
     ``starts``."""
-    from cagekit.energy.coarse_component import box_component
-    from cagekit.energy.refprogram import coarse_axes_through, spread_seeds
+    from cagekit.energy.coarse_component import component_seed_cells
 
     n = finger.n_joints
-    axes = coarse_axes_through(finger.lo, finger.hi, theta, COARSE.get(n, (9,) * n))
-    comp, sub = box_component(finger, shape, pose, axes, theta)
-    cand = np.argwhere(comp)
-    if len(cand) == 0:
-        return []
-    mesh = np.stack(np.meshgrid(*sub, indexing="ij"), axis=-1)
-    order = np.argsort(-(mesh[tuple(cand.T)] * finger.weights).sum(-1), kind="stable")
+    axes = _coarse_axes(finger, theta, COARSE.get(n, (9,) * n))
+    sub, cells = component_seed_cells(finger, shape, pose, axes, theta, COARSE_STARTS)
     out = []
-    for c in spread_seeds(cand, order, COARSE_STARTS):
-        s = mesh[tuple(c)]
+    for c in cells:
+        s = np.array([sub[j][c[j]] for j in range(n)])
         if all(np.max(np.abs(s - u)) >= SEED_GAP for u in starts):
             out.append((s, float(s @ finger.weights)))
+    return out
+
+
+_AXES: dict = {}
+
+
+def _coarse_axes(finger, theta, sizes) -> list[np.ndarray]:
+    """:func:`cagekit.energy.refprogram.coarse_axes_through` (the same arrays), with the uniform axes cached."""
+    out = []
+    for j, m in enumerate(sizes):
+        lo, hi = float(finger.lo[j]), float(finger.hi[j])
+        key = (lo, hi, int(m))
+        if key not in _AXES:
+            _AXES[key] = np.linspace(lo, hi, m)
+        base = _AXES[key]
+        v = min(max(float(theta[j]), lo), hi)
+        i = int(np.searchsorted(base, v))
+        out.append(base if i < len(base) and base[i] == v else np.insert(base, i, v))
     return out
 
 
