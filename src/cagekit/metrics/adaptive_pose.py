@@ -356,8 +356,11 @@ class PoseRefiner:
 
 def _unique_pairs(pairs: np.ndarray) -> np.ndarray:
     """The distinct rows of ``pairs`` (k, 2) int, sorted as ``np.unique(pairs, axis=0)`` sorts them (through
-    one int64 key per pair: a 1-D sort, ~10x faster than the row sort)."""
-    keys = np.unique(pairs[:, 0].astype(np.int64) * _PAIR + pairs[:, 1])
+    one int64 key per pair: a 1-D sort, ~10x faster than the row sort; and a sort with a mask rather than
+    ``np.unique``, whose hash-based path is 3-7x slower on these keys with NumPy 2.4: measured at 3e4-3e5 keys)."""
+    keys = np.sort(pairs[:, 0].astype(np.int64) * _PAIR + pairs[:, 1])
+    if len(keys) > 1:
+        keys = keys[np.concatenate(([True], keys[1:] != keys[:-1]))]
     return np.stack([keys // _PAIR, keys % _PAIR], axis=1)
 
 
