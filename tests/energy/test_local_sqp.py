@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from cagekit.energy.local_sqp import max_linear
+from cagekit.energy.local_sqp import active_sets, max_linear
 from cagekit.energy.reference import _Problem
 from tests.common import random_finger, random_pose, random_setpoint, random_shape
 
@@ -26,7 +26,7 @@ def test_converged_answers_are_admissible_and_no_worse_than_a_free_start():
                 if not prob.gap(x0) > 0.0:
                     continue
                 x, status = max_linear(x0, f.weights, f.lo, th, *prob.k, *prob.s, prob.px, prob.py, prob.c,
-                                       prob.sn, 200, 1e-12)
+                                       prob.sn, 200, 1e-12, active_sets(n))
                 runs += 1
                 if status != 0:
                     continue
@@ -37,3 +37,11 @@ def test_converged_answers_are_admissible_and_no_worse_than_a_free_start():
                 moved += x @ f.weights > x0 @ f.weights + 1e-6
     print(f"{runs} runs, {converged} converged, {moved} improved")
     assert runs >= 100 and converged >= 0.9 * runs and moved >= 0.5 * runs
+
+
+def test_active_sets_are_the_small_consistent_ones_fewest_first():
+    m = active_sets(2)  # 6 constraints: gaps 0-1, lower bounds 2-3, upper bounds 4-5
+    counts = [bin(int(x)).count("1") for x in m]
+    assert counts == sorted(counts) and max(counts) == 2 and m[0] == 0
+    assert 0b010100 not in m and 0b101000 not in m  # joint 0's or joint 1's two bounds together
+    assert len(m) == 1 + 6 + 15 - 2

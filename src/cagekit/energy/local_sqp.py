@@ -25,7 +25,7 @@ import numpy as np
 
 from cagekit.energy.cspace import link_gaps
 
-__all__ = ["max_linear"]
+__all__ = ["active_sets", "max_linear"]
 
 _EPS_STEP = float(np.finfo(float).eps) ** 0.5
 
@@ -127,11 +127,11 @@ def _kkt(mask, B, w, A, bvec, d, lam, idx, M, r, sol) -> bool:
 
 
 @nb.njit(cache=True)
-def _qp(B, w, A, bvec, d, lam, prev) -> int:
+def _qp(B, w, A, bvec, d, lam, prev, masks) -> int:
     """min 1/2 d'Bd - w'd s.t. A d >= bvec (rows: constraints), d (n,) and lam (m,) out: the active set's mask,
     or -1 when no active set of at most n constraints gives a KKT point.  B is positive definite, so a KKT
     point is the unique optimum: the first found is returned, trying the previous iteration's set ``prev``
-    first (rows n + j and 2n + j, joint j's two bounds, are never active together)."""
+    first, then ``masks`` in order (:func:`active_sets`)."""
     n = w.shape[0]
     m = bvec.shape[0]
     idx = np.empty(n, dtype=np.int64)
@@ -140,19 +140,21 @@ def _qp(B, w, A, bvec, d, lam, prev) -> int:
     sol = np.empty(2 * n)
     if prev >= 0 and _kkt(prev, B, w, A, bvec, d, lam, idx, M, r, sol):
         return prev
-    for mask in range(1 << m):
-        if mask == prev:
-            continue
-        clash = False
-        for j in range(n):
-            if mask >> (n + j) & 1 and mask >> (2 * n + j) & 1:
-                clash = True
-                break
-        if clash:
-            continue
-        if _kkt(mask, B, w, A, bvec, d, lam, idx, M, r, sol):
+    for mask in masks:
+        if mask != prev and _kkt(mask, B, w, A, bvec, d, lam, idx, M, r, sol):
             return mask
     return -1
+
+
+def active_sets(n: int) -> np.ndarray:
+    """The subproblem's candidate active sets for n joints (3n constraints: n gaps, n lower and n upper bounds),
+    as bit masks: at most n constraints, never both bounds of a joint, fewest first (the common answers)."""
+    out = []
+    for mask in range(1 << 3 * n):
+        k = bin(mask).count("1")
+        if k <= n and not any(mask >> (n + j) & 1 and mask >> (2 * n + j) & 1 for j in range(n)):
+            out.append((k, mask))
+    return np.array([m for _, m in sorted(out)], dtype=np.int64)
 
 
 @nb.njit(cache=True)
@@ -166,9 +168,9 @@ def _violation(g) -> float:
 
 @nb.njit(cache=True)
 def max_linear(x0, w, lo, theta, types, lengths, angles, base_r, sign, discs, verts, starts, px, py, c, s,
-               maxiter, ftol):
-    """The local maximiser of ``w . alpha`` over the gaps and the box from ``x0`` (module docstring):
-    (alpha (n,), status)."""
+               maxiter, ftol, masks):
+    """The local maximiser of ``w . alpha`` over the gaps and the box from ``x0`` (module docstring), ``masks``
+    the subproblem's active sets (:func:`active_sets`): (alpha (n,), status)."""
     n = x0.shape[0]
     m = 3 * n
     x = np.empty(n)
@@ -203,7 +205,7 @@ def max_linear(x0, w, lo, theta, types, lengths, angles, base_r, sign, discs, ve
             bvec[n + j] = lo[j] - x[j]
             A[2 * n + j, j] = -1.0
             bvec[2 * n + j] = x[j] - theta[j]
-        active = _qp(B, w, A, bvec, d, lam, active)
+        active = _qp(B, w, A, bvec, d, lam, active, masks)
         for rho in (0.5, 0.9, 0.99):
             if active >= 0:
                 break
@@ -211,7 +213,7 @@ def max_linear(x0, w, lo, theta, types, lengths, angles, base_r, sign, discs, ve
             for i in range(n):
                 if g[i] < 0.0:
                     bvec[i] = -(1.0 - rho) * g[i]
-            active = _qp(B, w, A, bvec, d, lam, -1)
+            active = _qp(B, w, A, bvec, d, lam, -1, masks)
         if active < 0:
             return x, 2
         dn = 0.0

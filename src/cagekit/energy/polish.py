@@ -78,6 +78,7 @@ def polish_energy(finger, shape, poses, setpoints, energy, displaced, *, coarse:
     poses = np.asarray(poses, dtype=float)
     probs = [None] * len(poses)
     cell = _coarse_cell(finger)
+    masks = _masks(n)
     for i in range(len(setpoints)):
         th = np.asarray(setpoints[i], dtype=float)
         bounds = [(lo[j], th[j]) for j in range(n)]
@@ -97,7 +98,7 @@ def polish_energy(finger, shape, poses, setpoints, energy, displaced, *, coarse:
             def solve(seed, in_component, best):
                 x, status = (None, 1) if SOLVER != "sqp" else max_linear(
                     np.asarray(seed, dtype=float), w, lo, th, *prob.k, *prob.s, prob.px, prob.py, prob.c, prob.sn,
-                    200, 1e-12)
+                    200, 1e-12, masks)
                 if status == 2 and prob.gap(seed) < -1e-7:
                     # a start inside the object whose linearised way out lies beyond theta: SLSQP from such
                     # starts never gave a better admissible answer in the RR / RRP refinements' recorded calls
@@ -219,6 +220,15 @@ def _component_seeds(finger, shape, pose, theta, starts) -> list[tuple[np.ndarra
 
 
 _AXES: dict = {}
+_MASKS: dict = {}
+
+
+def _masks(n: int) -> np.ndarray:
+    from cagekit.energy.local_sqp import active_sets
+
+    if n not in _MASKS:
+        _MASKS[n] = active_sets(n)
+    return _MASKS[n]
 
 
 def _coarse_axes(finger, theta, sizes) -> list[np.ndarray]:
