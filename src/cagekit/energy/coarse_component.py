@@ -18,7 +18,7 @@ import numpy as np
 from cagekit.constants import TOL_CONTACT
 from cagekit.energy.cspace import chain_levers, config_gap
 
-__all__ = ["box_component", "component_seed_cells"]
+__all__ = ["box_component", "component_seed_cells", "sub_box"]
 
 _SUB = np.linspace(0.0, 1.0, 18)[1:-1]
 
@@ -39,17 +39,25 @@ def box_component(finger, shape, pose, axes, theta) -> tuple[np.ndarray, list[np
     return comp.reshape(tuple(dims)), sub
 
 
-def _component(finger, shape, pose, axes, theta):
-    """The sub-box's axes, points per axis and flat component mask (all False for an empty sub-box)."""
+def sub_box(finger, axes, theta) -> tuple:
+    """What :func:`component_seed_cells` needs of the finger and the set point alone (the sub-box's axes, its
+    points per axis, the padded axes, the joints' levers and the finger's kernel arrays): computed once per set
+    point and passed as ``box`` for each of its poses."""
     theta = np.asarray(theta, dtype=float)
     sub = [np.asarray(a, dtype=float)[np.asarray(a) <= theta[j] + 1e-12] for j, a in enumerate(axes)]
     dims = np.array([len(a) for a in sub], dtype=np.int64)
-    if np.any(dims == 0):
+    ax = _padded(sub, dims) if np.all(dims > 0) else None
+    return sub, dims, ax, chain_levers(finger), finger.kernel_arrays()
+
+
+def _component(finger, shape, pose, axes, theta, box=None):
+    """The sub-box's axes, points per axis and flat component mask (all False for an empty sub-box)."""
+    sub, dims, ax, lever, karr = sub_box(finger, axes, theta) if box is None else box
+    if ax is None:
         return sub, dims, np.zeros(int(np.prod(dims)), dtype=bool)
-    ax = _padded(sub, dims)
     pose = np.asarray(pose, dtype=float)
-    comp = _walk(ax, dims, chain_levers(finger), *finger.kernel_arrays(), *shape.kernel_arrays, float(pose[0]),
-                 float(pose[1]), float(np.cos(pose[2])), float(np.sin(pose[2])), _SUB, TOL_CONTACT)
+    comp = _walk(ax, dims, lever, *karr, *shape.kernel_arrays, float(pose[0]), float(pose[1]),
+                 float(np.cos(pose[2])), float(np.sin(pose[2])), _SUB, TOL_CONTACT)
     return sub, dims, comp
 
 
@@ -60,15 +68,17 @@ def _padded(sub, dims) -> np.ndarray:
     return ax
 
 
-def component_seed_cells(finger, shape, pose, axes, theta, starts: int, spacing: int = 3
+def component_seed_cells(finger, shape, pose, axes, theta, starts: int, spacing: int = 3, box=None
                          ) -> tuple[list[np.ndarray], np.ndarray]:
     """The best ``starts`` cells of :func:`box_component` by ``w . alpha`` (highest first, ties in C order), each at
     least ``spacing`` cells (max norm) from the earlier ones: the sub-box's axes and the cells, (k, n) int
-    (:func:`cagekit.energy.refprogram.spread_seeds` of that order, compiled with the walk)."""
-    sub, dims, comp = _component(finger, shape, pose, axes, theta)
+    (:func:`cagekit.energy.refprogram.spread_seeds` of that order, compiled with the walk); ``box``:
+    :func:`sub_box` of the same finger, axes and theta, when already computed."""
+    box = sub_box(finger, axes, theta) if box is None else box
+    sub, dims, comp = _component(finger, shape, pose, axes, theta, box)
     if not comp.any():
         return sub, np.zeros((0, len(sub)), dtype=np.int64)
-    return sub, _spread(comp, _padded(sub, dims), dims, np.asarray(finger.weights, dtype=float), starts, spacing)
+    return sub, _spread(comp, box[2], dims, np.asarray(finger.weights, dtype=float), starts, spacing)
 
 
 @nb.njit(cache=True)

@@ -82,6 +82,7 @@ def polish_energy(finger, shape, poses, setpoints, energy, displaced, *, coarse:
     for i in range(len(setpoints)):
         th = np.asarray(setpoints[i], dtype=float)
         bounds = [(lo[j], th[j]) for j in range(n)]
+        box = None  # the coarse grid's sub-box below th, built at the first pose that needs it
         for p in range(len(poses)):
             if not (np.isfinite(E[i, p]) and E[i, p] > 0.0):
                 continue
@@ -129,7 +130,9 @@ def polish_energy(finger, shape, poses, setpoints, energy, displaced, *, coarse:
                 if (got := solve(seed, False, best)) is not None:
                     best, D[i, p] = got
             if coarse:  # fingers of two or more joints (one joint returned above)
-                for seed, value in _component_seeds(finger, shape, poses[p], th, starts):
+                if box is None:
+                    box = _box(finger, th)
+                for seed, value in _component_seeds(finger, shape, poses[p], th, starts, box):
                     if value < best - COARSE_MARGIN * cell:
                         break  # this seed and the lower ones after it (see COARSE_MARGIN)
                     if (got := solve(seed, True, best)) is not None:
@@ -200,7 +203,17 @@ def _gap_jacobian(prob, a, theta) -> np.ndarray:
 _EPS_STEP = float(np.finfo(float).eps) ** 0.5
 
 
-def _component_seeds(finger, shape, pose, theta, starts) -> list[tuple[np.ndarray, float]]:
+def _box(finger, theta) -> tuple:
+    """The coarse axes through ``theta`` and their sub-box below it (``coarse_component.sub_box``), which depend on
+    the set point only."""
+    from cagekit.energy.coarse_component import sub_box
+
+    n = finger.n_joints
+    axes = _coarse_axes(finger, theta, COARSE.get(n, (9,) * n))
+    return axes, sub_box(finger, axes, theta)
+
+
+def _component_seeds(finger, shape, pose, theta, starts, box=None) -> list[tuple[np.ndarray, float]]:
     """Up to :data:`COARSE_STARTS` (start, value w . alpha) pairs, highest value first: the best cells of the open
     configuration's component among the free cells of a coarse grid inside [lo, theta]
     (:func:`cagekit.energy.reference.open_component`, the reference solver's global pass on this coarser grid, the
@@ -209,8 +222,8 @@ def _component_seeds(finger, shape, pose, theta, starts) -> list[tuple[np.ndarra
     from cagekit.energy.coarse_component import component_seed_cells
 
     n = finger.n_joints
-    axes = _coarse_axes(finger, theta, COARSE.get(n, (9,) * n))
-    sub, cells = component_seed_cells(finger, shape, pose, axes, theta, COARSE_STARTS)
+    axes, sb = _box(finger, theta) if box is None else box
+    sub, cells = component_seed_cells(finger, shape, pose, axes, theta, COARSE_STARTS, box=sb)
     out = []
     for c in cells:
         s = np.array([sub[j][c[j]] for j in range(n)])
