@@ -6,7 +6,7 @@ solver and the gaps together (profiled on a 2-joint refinement: 76 s of SLSQP ca
 itself and 17 s in the gaps and their Jacobian):
 
 * the gaps' Jacobian by forward differences, step sqrt(eps) max(1, |alpha_j|), backward at the upper bound (the
-  polish's own ``_gap_jacobian`` until now);
+  also the polish's SLSQP fallback's, :func:`gap_jacobian`);
 * per iteration the quadratic subproblem ``min 1/2 d'Bd - w'd`` over the linearised gaps and the bounds, solved
   exactly by active sets of at most n constraints (n <= 3 joints here: at most 130 sets), each a small linear
   system, the previous iteration's first (the subproblem is strictly convex: the first KKT point is the answer); B a damped (Powell) BFGS approximation of the Lagrangian's Hessian, from the identity;
@@ -25,7 +25,7 @@ import numpy as np
 
 from cagekit.energy.cspace import link_gaps
 
-__all__ = ["active_sets", "max_linear"]
+__all__ = ["active_sets", "gap_jacobian", "max_linear"]
 
 _EPS_STEP = float(np.finfo(float).eps) ** 0.5
 
@@ -43,6 +43,19 @@ def _jacobian(a, theta, g0, types, lengths, angles, base_r, sign, discs, verts, 
         link_gaps(b, types, lengths, angles, base_r, sign, discs, verts, starts, px, py, c, s, gb)
         for i in range(n):
             J[i, j] = (gb[i] - g0[i]) / h
+
+
+@nb.njit(cache=True)
+def gap_jacobian(a, theta, types, lengths, angles, base_r, sign, discs, verts, starts, px, py, c, s):
+    """d gaps / d alpha (n, n) at ``a`` by the SQP's forward differences (backward at the upper bound ``theta``),
+    for the polish's SLSQP fallback."""
+    n = a.shape[0]
+    g0 = np.empty(n)
+    link_gaps(a, types, lengths, angles, base_r, sign, discs, verts, starts, px, py, c, s, g0)
+    J = np.empty((n, n))
+    _jacobian(a, theta, g0, types, lengths, angles, base_r, sign, discs, verts, starts, px, py, c, s, J,
+              np.empty(n), np.empty(n))
+    return J
 
 
 @nb.njit(cache=True)

@@ -186,30 +186,22 @@ def _first_contact(prob, a0, theta) -> np.ndarray | None:
 
 
 def _gap_jacobian(prob, a, theta) -> np.ndarray:
-    """d gaps / d alpha (n, n) by forward differences (backward at the upper bound theta), steps as scipy's."""
-    a = np.asarray(a, dtype=float)
-    g0 = prob.gaps(a)
-    J = np.empty((len(g0), len(a)))
-    for j in range(len(a)):
-        h = _EPS_STEP * max(1.0, abs(a[j]))
-        if a[j] + h > theta[j]:
-            h = -h
-        b = a.copy()
-        b[j] += h
-        J[:, j] = (prob.gaps(b) - g0) / h
-    return J
+    """d gaps / d alpha (n, n) for SLSQP: the compiled SQP's own forward differences (backward at the upper bound
+    theta; :func:`cagekit.energy.local_sqp.gap_jacobian`)."""
+    from cagekit.energy.local_sqp import gap_jacobian
 
-
-_EPS_STEP = float(np.finfo(float).eps) ** 0.5
+    return gap_jacobian(np.asarray(a, dtype=float), np.asarray(theta, dtype=float), *prob.k, *prob.s, prob.px,
+                        prob.py, prob.c, prob.sn)
 
 
 def _box(finger, theta) -> tuple:
     """The coarse axes through ``theta`` and their sub-box below it (``coarse_component.sub_box``), which depend on
     the set point only."""
     from cagekit.energy.coarse_component import sub_box
+    from cagekit.energy.refprogram import coarse_axes_through
 
     n = finger.n_joints
-    axes = _coarse_axes(finger, theta, COARSE.get(n, (9,) * n))
+    axes = coarse_axes_through(finger.lo, finger.hi, theta, COARSE.get(n, (9,) * n))
     return axes, sub_box(finger, axes, theta)
 
 
@@ -232,7 +224,6 @@ def _component_seeds(finger, shape, pose, theta, starts, box=None) -> list[tuple
     return out
 
 
-_AXES: dict = {}
 _MASKS: dict = {}
 
 
@@ -242,21 +233,6 @@ def _masks(n: int) -> np.ndarray:
     if n not in _MASKS:
         _MASKS[n] = active_sets(n)
     return _MASKS[n]
-
-
-def _coarse_axes(finger, theta, sizes) -> list[np.ndarray]:
-    """:func:`cagekit.energy.refprogram.coarse_axes_through` (the same arrays), with the uniform axes cached."""
-    out = []
-    for j, m in enumerate(sizes):
-        lo, hi = float(finger.lo[j]), float(finger.hi[j])
-        key = (lo, hi, int(m))
-        if key not in _AXES:
-            _AXES[key] = np.linspace(lo, hi, m)
-        base = _AXES[key]
-        v = min(max(float(theta[j]), lo), hi)
-        i = int(np.searchsorted(base, v))
-        out.append(base if i < len(base) and base[i] == v else np.insert(base, i, v))
-    return out
 
 
 def _coarse_cell(finger) -> float:

@@ -10,6 +10,8 @@ spreading (:func:`spread_seeds`), the gap oracle's path tests (:class:`GapProble
 
 from __future__ import annotations
 
+import functools
+
 import math
 from dataclasses import dataclass
 
@@ -59,9 +61,21 @@ def coarse_sizes(finger) -> tuple[int, ...]:
 
 def coarse_axes_through(lo, hi, theta, sizes) -> list[np.ndarray]:
     """Uniform axes over [lo_j, hi_j] (``sizes[j]`` points) with the set point theta_j (clipped to the range)
-    inserted on each."""
-    return [np.unique(np.append(np.linspace(lo[j], hi[j], n), np.clip(theta[j], lo[j], hi[j])))
-            for j, n in enumerate(sizes)]
+    inserted on each (not repeated where it is a grid point).  The uniform axes are cached (the polish asks for
+    them once per set point); the arrays returned are new."""
+    out = []
+    for j, m in enumerate(sizes):
+        a, b = float(lo[j]), float(hi[j])
+        base = _uniform_axis(a, b, int(m))
+        v = min(max(float(theta[j]), a), b)
+        i = int(np.searchsorted(base, v))
+        out.append(base.copy() if i < len(base) and base[i] == v else np.insert(base, i, v))
+    return out
+
+
+@functools.lru_cache(maxsize=256)
+def _uniform_axis(lo: float, hi: float, m: int) -> np.ndarray:
+    return np.linspace(lo, hi, m)
 
 
 def grid_component(ok: np.ndarray, gap: np.ndarray, axes, lever, refine=None) -> np.ndarray:
