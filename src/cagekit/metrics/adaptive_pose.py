@@ -37,6 +37,7 @@ from cagekit.metrics.adaptive_lattice import FingerSet
 from cagekit.metrics.adaptive_stencil import PoseStencil
 from cagekit.metrics.adaptive_verify import cage_deciding, minkowski_vertex_sums, plain_deciding
 from cagekit.metrics.ball import minkowski_ball_radius
+from cagekit.metrics.supports import top_supporters
 
 __all__ = ["PoseRefiner"]
 
@@ -147,7 +148,7 @@ class PoseRefiner:
         out = [va[act // len(vb)], vb[act % len(vb)]]
         m = int(self.opts.get("top", 0))
         if m > 0 and len(normals):
-            out = [np.concatenate([o, _top(s.forces, normals, m)]) for o, s in zip(out, self.sets)]
+            out = [np.concatenate([o, top_supporters(s.forces, normals, m)]) for o, s in zip(out, self.sets)]
         return out
 
     def plain_radius(self) -> float:
@@ -187,7 +188,7 @@ class PoseRefiner:
         m = int(self.opts.get("top", 0))
         if m > 0 and self._cage_normals is not None and len(self._cage_normals) and len(pts):
             # the best new pairs along the nearest facets' normals, hull vertices or not: refined next round
-            self._cage_next = pairs[_top(pts, self._cage_normals, m)]
+            self._cage_next = pairs[top_supporters(pts, self._cage_normals, m)]
         if self.cage_pairs is not None:
             pairs = np.vstack([self.cage_pairs, pairs])
             pts = np.vstack([self.cage_pts, pts])
@@ -212,7 +213,7 @@ class PoseRefiner:
                                             self.opts["band"] * max(self.rc[-1], 0.0))
         m = int(self.opts.get("top", 0))
         if m > 0 and len(normals):
-            act = np.union1d(act, _top(self.cage_pts, normals, m))
+            act = np.union1d(act, top_supporters(self.cage_pts, normals, m))
         self._cage_normals = normals
         out = self.cage_pairs[act]
         if self._cage_next is not None and len(self._cage_next):
@@ -231,7 +232,7 @@ class PoseRefiner:
         A, B = self.sets
         out = []
         for n in normals:
-            ta, tb = _top(A.forces, n[None], m), _top(B.forces, n[None], m)
+            ta, tb = top_supporters(A.forces, n[None], m), top_supporters(B.forces, n[None], m)
             ia, ib = np.meshgrid(ta, tb, indexing="ij")
             out.append(np.stack([ia.ravel(), ib.ravel()], axis=1))
         return np.vstack(out).astype(np.int64)
@@ -367,18 +368,6 @@ def _unique_pairs(pairs: np.ndarray) -> np.ndarray:
 def _seed(pose, k: int) -> int:
     ix, iy, ib = (int(i) for i in pose)
     return ((ix * 100_003 + iy) * 1_009 + ib) * 4 + k
-
-
-def _top(F: np.ndarray, normals: np.ndarray, m: int) -> np.ndarray:
-    """Indices of the ``m`` non-zero rows of ``F`` (N, d) of largest support n . F for each normal (k, d), merged
-    (zero rows tie at support 0 and say nothing about where to refine)."""
-    live = np.flatnonzero(np.any(F != 0.0, axis=1))
-    if len(live) == 0:
-        return live
-    h = F[live] @ normals.T  # (N', k)
-    m = min(m, len(live))
-    top = np.argpartition(-h, m - 1, axis=0)[:m]
-    return live[np.unique(top.ravel())]
 
 
 def _existing(S: FingerSet, ms: np.ndarray) -> np.ndarray:

@@ -9,7 +9,7 @@ import itertools
 import numpy as np
 
 from cagekit.metrics.adaptive_lattice import FingerSet
-from cagekit.metrics.adaptive_pose import _top
+from cagekit.metrics.supports import top_supporters
 
 __all__ = ["PoseRefiner6", "Summand", "summands", "resolved", "FACETS", "STEP_REL", "EXPLORE_LEVEL"]
 
@@ -158,7 +158,7 @@ class PoseRefiner6:
         for k, S in enumerate(self.sets):
             new = self._explore(k)
             if len(normals) and normals.shape[1] == 6:
-                for i in _top(S.forces, normals, m).tolist():
+                for i in top_supporters(S.forces, normals, m).tolist():
                     L = int(S.level[i]) + 1
                     if L > self.opts["max_level"]:
                         continue
