@@ -216,10 +216,13 @@ def _component_seeds(finger, shape, pose, theta, starts, box=None) -> list[tuple
     n = finger.n_joints
     axes, sb = _box(finger, theta) if box is None else box
     sub, cells = component_seed_cells(finger, shape, pose, axes, theta, COARSE_STARTS, box=sb)
+    if len(cells) == 0:
+        return []
+    U = np.asarray(starts, dtype=float).reshape(-1, n)
     out = []
     for c in cells:
         s = np.array([sub[j][c[j]] for j in range(n)])
-        if all(np.max(np.abs(s - u)) >= SEED_GAP for u in starts):
+        if len(U) == 0 or np.abs(U - s).max(axis=1).min() >= SEED_GAP:
             out.append((s, float(s @ finger.weights)))
     return out
 
