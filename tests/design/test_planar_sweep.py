@@ -49,7 +49,11 @@ def test_summary_contract(sweeps):
     assert set(s["by_topology"]) == {"R", "RR", "RP"}
     assert s["by_topology"]["RP"]["designs"] == 4
     # The refinement stage: the 2 best screened designs of each topology (R and RR have only 2).
+    secs = s["refine"].pop("seconds_by_joints")
     assert s["refine"] == {"designs": 6, "top": 2, "per_joint": {"1": 5, "2": 5, "3": 4}}
+    # each refined design timed: R 2 (one joint), RR 2 and RP 2 (two joints)
+    assert {k: v["designs"] for k, v in secs.items()} == {"1": 2, "2": 4}
+    assert all(0.0 < v["median_s"] <= v["max_s"] for v in secs.values())
     assert s["best"]["H"] == max(v["best_H"] for v in s["by_topology"].values())
     # A single-link finger cannot cage anything: H is 0 for every R design (SPEC section 3).
     assert s["by_topology"]["R"]["best_H"] == 0.0

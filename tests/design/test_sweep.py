@@ -115,3 +115,26 @@ def test_bad_scheduler_is_a_user_error(config_file, tmp_path):
                        env=dict(os.environ, CAGEKIT_DASK_CONNECT_TIMEOUT="2s"))
     assert r.returncode == 2
     assert "Traceback" not in r.stderr and "--scheduler" in r.stderr
+
+
+def test_timings_are_stored_beside_the_results_and_added_to_old_stores(config_file, reference_dump, tmp_path):
+    """Batch timing (the passive scorer vectorises a batch: each design gets its batch's mean), kept out of the
+    dump; a store written before the timings table existed gets it when resumed, and the results stay equal."""
+    cfg = load_passive_config(str(config_file))
+    designs = passive_sweep_designs(cfg)
+    out = tmp_path / "t.sqlite"
+    run_sweep("passive", designs, score_passive_batch, out, cfg, workers=1, batch_size=7, progress=False, limit=14)
+    st = SweepStore.open(out)
+    t = st.timings()
+    assert len(t) == 14 and all(v > 0.0 for v in t.values())
+    first = [t[i] for i, _ in designs[:7]]
+    assert first == [first[0]] * 7  # one batch of 7: its mean for each
+    with st.con:
+        st.con.execute("DROP TABLE timings")  # as a store of an earlier version
+    assert st.timings() == {}
+    st.close()
+    run_sweep("passive", designs, score_passive_batch, out, cfg, workers=1, batch_size=7, progress=False, resume=True)
+    assert _dump(out) == reference_dump
+    st = SweepStore.open(out)
+    assert len(st.timings()) == N_DESIGNS - 14  # the designs scored since
+    st.close()

@@ -8,7 +8,7 @@ import pytest
 
 from cagekit.cli.main import main
 from cagekit.design.planar import PlanarConfig, load_planar_config, score_hand
-from cagekit.design.store import read_store
+from cagekit.design.store import read_store, read_timings
 from cagekit.geometry.shapes import parse_object
 from cagekit.metrics.adaptive import refined_scores
 
@@ -120,6 +120,13 @@ def test_refinement_stage_refined_to_a_tolerance_prunes_by_the_screening(tmp_pat
     r = summary["refine"]
     assert r["tol"] == TOL and r["pruned"] == 3 and r["candidates"] == 3 and "3 of 6 are pruned" in r["rule"]
     assert "every design tied with the 1th" in r["rule"]
+    # each refined design's scoring time is stored beside it (not in the results) and summarised by joint count
+    times = read_timings(out, "refine_tol")
+    assert sorted(times) == sorted(i for i, _ in kept) and all(0.0 < t < 600.0 for t in times.values())
+    by = r["seconds_by_joints"]
+    assert {k: v["designs"] for k, v in by.items()} == {"1": 2, "2": 1}  # R-p0..., R-p1...; the RR at the cut
+    assert by["2"]["median_s"] == by["2"]["max_s"] == round(times[next(i for i, _ in kept if i.startswith("RR"))], 3)
+    assert len(read_timings(out)) == 6  # the screening's designs are timed too
     cfg = load_planar_config(str(tmp_path / "c.yaml"), tol=TOL).to_dict()
     designs = {d.id: d for d in load_planar_config(str(tmp_path / "c.yaml")).designs()}
     for row in refined:  # the stage's score is the refined score of the design, bit for bit

@@ -123,12 +123,14 @@ def _tied(best_id, rows: list[dict]) -> list[str]:
 
 
 def planar_summary(rows: list[dict], elapsed: float, refined: list[dict] | None = None,
-                   refine_config: dict | None = None) -> dict:
+                   refine_config: dict | None = None, timings: dict | None = None) -> dict:
     """The summary JSON of a planar sweep from its stored designs (:func:`cagekit.design.store.read_store`).
 
     With refinement-stage rows, ``best`` and each topology's ``best_H`` / ``best_id`` come from the
     refined scores; the screening's are kept as ``screen_best_H`` / ``screen_best_id``, and
-    ``refine`` gives the stage's settings and size.
+    ``refine`` gives the stage's settings and size; with the stage's ``timings``
+    (:func:`cagekit.design.store.read_timings`), ``refine.seconds_by_joints`` gives per joint count of the
+    fingers the designs timed and the median and largest seconds per design.
     """
     by, best = _bests(rows)
     if refined:
@@ -170,7 +172,21 @@ def planar_summary(rows: list[dict], elapsed: float, refined: list[dict] | None 
                                           f"design tied with the {k}th, are refined to tol "
                                           f"{refine_config['tol']:g}; the other {len(rows) - kept} of "
                                           f"{len(rows)} are pruned"})
+        if timings:
+            out["refine"]["seconds_by_joints"] = seconds_by_joints(refined, timings)
     return out
+
+
+def seconds_by_joints(rows: list[dict], timings: dict) -> dict:
+    """{joints per finger (str): {"designs", "median_s", "max_s"}} over the ``rows`` with a time in ``timings``."""
+    import numpy as np
+
+    by: dict[str, list[float]] = {}
+    for r in rows:
+        if r["id"] in timings:
+            by.setdefault(str(len(_topology(r))), []).append(float(timings[r["id"]]))
+    return {k: {"designs": len(v), "median_s": round(float(np.median(v)), 3), "max_s": round(max(v), 3)}
+            for k, v in sorted(by.items())}
 
 
 def _screen_rank(rows: list[dict], topology: str, design_id: str) -> int:
@@ -230,7 +246,7 @@ def run_planar(args) -> int:
     import time
 
     from cagekit.design.planar import load_planar_config, score_planar_batch
-    from cagekit.design.store import read_store
+    from cagekit.design.store import read_store, read_timings
     from cagekit.design.sweep import run_sweep
     from cagekit.errors import UserError
 
@@ -274,11 +290,12 @@ def run_planar(args) -> int:
     t0 = time.perf_counter()
     run = dict(workers=args.workers, scheduler=args.scheduler, resume=args.resume, batch_size=args.batch_size,
                progress=not args.no_progress, memory=planar_design_memory,
-               memory_option="--per-joint (the set points per joint; refine_levels for the refinement stage)")
+               memory_option="--per-joint (the set points per joint; refine_levels for the refinement stage)",
+               time_each=True)
     first = run_sweep("planar-asymmetric" if cfg.asymmetric else "planar", designs, scorer, args.out, cfg.to_dict(),
                       limit=args.limit, **run)
     rows = read_store(args.out)[1]
-    refined, rconf = None, None
+    refined, rconf, timings = None, None, None
     left = None if args.limit is None else args.limit - first.computed
     # The refinement stage needs the whole screening (its candidates are each topology's best).
     if not cfg.asymmetric and cfg.refine_top > 0 and len(rows) == len(designs) and (left is None or left > 0):
@@ -291,7 +308,8 @@ def run_planar(args) -> int:
         run_sweep("planar", kept, scorer, args.out, rconf, limit=left, stage=stage,
                   **run)
         refined = read_store(args.out, stage)[1]
-    summary = planar_summary(rows, time.perf_counter() - t0, refined, rconf)
+        timings = read_timings(args.out, stage)
+    summary = planar_summary(rows, time.perf_counter() - t0, refined, rconf, timings)
     if args.json:
         print(json.dumps(summary))
     else:
@@ -305,6 +323,9 @@ def run_planar(args) -> int:
                 print(f"refined: {r['designs']} designs to tol {r['tol']:g} ({r['pruned']} pruned by the screening)")
             else:
                 print(f"refined: {r['designs']} designs with {describe_levels(r['per_joint'])}")
+            for j, t in r.get("seconds_by_joints", {}).items():
+                print(f"  {j}-joint fingers: {t['designs']} designs timed, median {t['median_s']:.1f} s, "
+                      f"max {t['max_s']:.1f} s per design")
         if b:
             err = f" +- {b['H_err']:.2g}" if b.get("H_err") is not None else ""
             tied = f" (tied with {', '.join(b['tied'])})" if b.get("tied") else ""

@@ -5,13 +5,15 @@ Tables::
     meta(key TEXT PRIMARY KEY, value TEXT)              -- kind, config (JSON), config hash, version
     designs(id TEXT PRIMARY KEY, params TEXT, score REAL, extra TEXT)
     results(design_id TEXT, item TEXT, values_json TEXT, PRIMARY KEY(design_id, item))
+    timings(design_id TEXT PRIMARY KEY, seconds REAL)   -- wall time of scoring each design, where measured
 
 A second *stage* of the same study (the planar sweep's refinement, :mod:`cagekit.design.refine`)
-lives in the same file under a prefix: tables ``refine_designs`` and ``refine_results``, meta keys
+lives in the same file under a prefix: tables ``refine_designs``, ``refine_results`` and ``refine_timings``, meta keys
 ``refine_kind``, ``refine_config``, ``refine_config_hash``.
 
 A design's rows (its per-object results and its score) are written in one transaction, so a killed
-sweep never holds half a design.  WAL journaling keeps readers and the writer apart.
+sweep never holds half a design.  WAL journaling keeps readers and the writer apart.  Timings are not results:
+:meth:`SweepStore.dump` leaves them out, and stores written before they existed get the table when resumed.
 """
 
 from __future__ import annotations
@@ -26,7 +28,7 @@ from pathlib import Path
 from cagekit.errors import UserError
 from cagekit.paths import check_output_path
 
-__all__ = ["DesignResult", "STAGES", "SweepStore", "config_hash", "read_store"]
+__all__ = ["DesignResult", "STAGES", "SweepStore", "config_hash", "read_store", "read_timings"]
 
 #: The stages a sweep file can hold: the sweep itself (""), the planar sweep's refinement with uniform inputs
 #: ("refine") and the one refined to a tolerance ("refine_tol", ``--refine-tol``); both refinements may share a
@@ -106,6 +108,8 @@ class SweepStore:
                 raise UserError("already exists; pass --resume to continue that sweep, or choose another --out",
                                 source=str(path))
             meta = store.meta() if exists else {}
+            if exists:
+                store._create_timings()
         except sqlite3.DatabaseError as exc:
             con.close()
             raise cls._not_a_store(path, exc) from None
@@ -125,6 +129,7 @@ class SweepStore:
                                                       extra TEXT);
                 CREATE TABLE IF NOT EXISTS {p}results(design_id TEXT NOT NULL, item TEXT NOT NULL,
                                                       values_json TEXT NOT NULL, PRIMARY KEY(design_id, item));
+                CREATE TABLE IF NOT EXISTS {p}timings(design_id TEXT PRIMARY KEY, seconds REAL);
                 """
             )
             con.executemany("INSERT OR REPLACE INTO meta VALUES (?, ?)",
@@ -195,10 +200,18 @@ class SweepStore:
             return set()
         return {r[0] for r in self.con.execute(f"SELECT id FROM {self._p}designs")}
 
-    def write(self, results: Iterable[DesignResult]) -> int:
-        """Write a batch of designs in one transaction; returns the number written."""
+    def _create_timings(self) -> None:
+        with self.con:
+            self.con.execute(f"CREATE TABLE IF NOT EXISTS {self._p}timings(design_id TEXT PRIMARY KEY, seconds REAL)")
+
+    def write(self, results: Iterable[DesignResult], seconds: Iterable[float] | None = None) -> int:
+        """Write a batch of designs in one transaction, with the seconds each took to score when given; returns the
+        number written."""
         results = list(results)
         with self.con:
+            if seconds is not None:
+                self.con.executemany(f"INSERT OR REPLACE INTO {self._p}timings VALUES (?, ?)",
+                                     [(r.id, float(t)) for r, t in zip(results, seconds)])
             for r in results:
                 self.con.execute(f"INSERT OR REPLACE INTO {self._p}designs VALUES (?, ?, ?, ?)",
                                  (r.id, json.dumps(_finite(r.params), sort_keys=True),
@@ -227,6 +240,13 @@ class SweepStore:
                                 "ORDER BY design_id, item").fetchall()
         return [(d, i, json.loads(v)) for d, i, v in rows]
 
+    def timings(self) -> dict[str, float]:
+        """Seconds each design of this stage took to score, by id (the designs scored since timings were stored)."""
+        try:
+            return dict(self.con.execute(f"SELECT design_id, seconds FROM {self._p}timings ORDER BY design_id"))
+        except sqlite3.OperationalError:  # a store written before timings existed, opened read-only
+            return {}
+
     def dump(self) -> dict:
         """Everything but timing, in a canonical order: equal dumps mean identical results."""
         return {"designs": self.designs(), "results": self.results()}
@@ -234,6 +254,15 @@ class SweepStore:
     def close(self) -> None:
         """Close the database connection."""
         self.con.close()
+
+
+def read_timings(path: str | Path, stage: str = "") -> dict[str, float]:
+    """:meth:`SweepStore.timings` of a stage of the store at ``path``, opened and closed again."""
+    st = SweepStore.open(path, stage)
+    try:
+        return st.timings()
+    finally:
+        st.close()
 
 
 def read_store(path: str | Path, stage: str = "") -> tuple[dict, list[dict]]:

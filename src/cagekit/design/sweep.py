@@ -3,7 +3,8 @@
 A study provides a stable list of designs ``(id, params)`` and a top-level scoring function
 ``score_batch(batch) -> list[DesignResult]``.  :func:`run_sweep` skips designs already in the
 store (resume), sends batches to an executor, and writes each finished batch in one transaction,
-so killing the process loses at most the batches in flight.  Scores are pure functions of the
+so killing the process loses at most the batches in flight.  Scoring is timed in the worker (:func:`timed_batch`) and the
+seconds are stored beside the results (not part of them).  Scores are pure functions of the
 design and the configuration: the same inputs give the same results for any number of workers, and
 a Dask worker lost mid-sweep changes none of them (its tasks run again elsewhere,
 :func:`cagekit.design.executors.run_dask`).  Given a per-design memory estimate, a sweep that would not
@@ -22,7 +23,7 @@ from pathlib import Path
 from cagekit.design.executors import run_items
 from cagekit.design.store import DesignResult, SweepStore
 
-__all__ = ["SweepSummary", "run_sweep", "check_local_memory", "design_memory", "local_threads"]
+__all__ = ["SweepSummary", "run_sweep", "check_local_memory", "design_memory", "local_threads", "timed_batch"]
 
 
 @dataclass(frozen=True)
@@ -48,6 +49,23 @@ class SweepSummary:
     computed: int
     skipped: int
     elapsed_s: float
+
+
+def timed_batch(batch, score_batch: Callable[..., list[DesignResult]], config: dict, each: bool = False
+                ) -> tuple[list[DesignResult], list[float]]:
+    """``score_batch(batch, config)`` timed: (results, wall seconds per design).  With ``each``, one design at a
+    time, each timed (for scorers that score designs independently, whose results are then the batch's); without,
+    the batch at once (a scorer may vectorise over it) and each design gets the batch's mean."""
+    if not each:
+        t = time.perf_counter()
+        results = score_batch(batch, config)
+        return results, [(time.perf_counter() - t) / max(len(batch), 1)] * len(results)
+    results, seconds = [], []
+    for item in batch:
+        t = time.perf_counter()
+        results.extend(score_batch([item], config))
+        seconds.append(time.perf_counter() - t)
+    return results, seconds
 
 
 def _batches(seq: Sequence, size: int) -> list:
@@ -94,7 +112,7 @@ def run_sweep(kind: str, designs: Sequence[tuple[str, dict]], score_batch: Calla
               out: str | Path, config: dict, *, workers: int | None = None, scheduler: str | None = None,
               resume: bool = False, batch_size: int = 8, progress: bool = True,
               limit: int | None = None, stage: str = "", memory: Callable[..., int] | None = None,
-              memory_option: str = "--per-joint") -> SweepSummary:
+              memory_option: str = "--per-joint", time_each: bool = False) -> SweepSummary:
     """Score ``designs`` with ``score_batch(batch, config)`` and store them in SQLite at ``out``.
 
     Parameters
@@ -120,6 +138,9 @@ def run_sweep(kind: str, designs: Sequence[tuple[str, dict]], score_batch: Calla
         score would not fit: on local workers, their count times the largest design's estimate
         (:func:`check_local_memory`); on a Dask cluster, a task's estimate times a worker's threads against
         that worker's memory limit (:func:`cagekit.design.executors.run_dask`).
+    time_each : bool
+        Time each design of a batch on its own (:func:`timed_batch`; for scorers of independent designs);
+        otherwise each design is stored with its batch's mean time.
     """
     from cagekit.progress import progress_bar
 
@@ -141,15 +162,15 @@ def run_sweep(kind: str, designs: Sequence[tuple[str, dict]], score_batch: Calla
                 check_local_memory(design_memory(todo, config, memory, local_threads(workers)),
                                    -(-len(todo) // batch_size),
                                    workers, lower=memory_option, source=memory_option.split()[0])
-        fn = partial(score_batch, config=config)
+        fn = partial(timed_batch, score_batch=score_batch, config=config, each=time_each)
         computed = 0
         with progress_bar(disable=not progress) as bar:
             task = bar.add_task(f"{kind} {stage or 'sweep'}", total=already + len(todo), completed=already)
             # Test hook: a pause per batch lets the kill-and-resume test interrupt mid-sweep.
             delay = float(os.environ.get("CAGEKIT_SWEEP_DELAY_S", "0") or 0)
-            for _, res in run_items(fn, _batches(todo, batch_size), workers=workers, scheduler=scheduler,
-                                    item_bytes=item_bytes, memory_option=memory_option):
-                computed += store.write(res)
+            for _, (res, secs) in run_items(fn, _batches(todo, batch_size), workers=workers, scheduler=scheduler,
+                                            item_bytes=item_bytes, memory_option=memory_option):
+                computed += store.write(res, secs)
                 stored = True
                 bar.advance(task, len(res))
                 if delay:
