@@ -107,7 +107,9 @@ def test_refined_scores_are_the_design_scores_at_the_finer_inputs(full):
     from cagekit.design.topologies import PlanarDesign
 
     d, out, s = full
-    assert s["refine"] == {"designs": 2, "top": 1, "per_joint": {"1": 4, "2": 5, "3": 4}}
+    r = dict(s["refine"])
+    assert r.pop("seconds_by_joints")["2"]["designs"] == 2  # the two 2-joint candidates, each timed
+    assert r == {"designs": 2, "top": 1, "per_joint": {"1": 4, "2": 5, "3": 4}}
     _, rows = read_store(out)
     _, refined = read_store(out, "refine")
     changed = []

@@ -224,3 +224,23 @@ def test_without_verification_the_radii_are_monotone():
         assert np.all(np.diff(pr.r) >= 0) and np.all(np.diff(pr.rc) >= 0)
     assert np.all(np.nan_to_num(res.radius) >= np.nan_to_num(res.uniform.radius))
     assert np.all(np.nan_to_num(res.cage_radius) >= np.nan_to_num(res.uniform.cage_radius))
+
+
+def test_score_stopping_rule_refines_the_score_to_tol_with_less_work():
+    """``stop="score"``: the poses of a chunk stop together once its summed estimates are within tol of its summed
+    radii.  It never refines more than the per-pose rule, its scores meet tol by their own estimates, and the two
+    rules' scores agree within the sum of their estimates.  Measured on this case: 68,771 engine evaluations and 10
+    rounds against 84,154 and 14; H_O 5.4539e-3 +- 0.045e-3 against 5.4592e-3 +- 0.028e-3."""
+    from cagekit.errors import UserError
+
+    hand, shape, grid, sizes = _setup("3-joint circle")
+    per_pose = refined_scores(hand, shape, grid, tol=TOL, sizes=sizes)
+    score = refined_scores(hand, shape, grid, tol=TOL, sizes=sizes, stop="score")
+    assert score.converged and score.H_O > 0.0
+    assert score.H_O_err <= TOL * score.H_O and score.mean_radius_err <= TOL * score.mean_radius
+    assert abs(score.H_O - per_pose.H_O) <= score.H_O_err + per_pose.H_O_err
+    assert abs(score.mean_radius - per_pose.mean_radius) <= score.mean_radius_err + per_pose.mean_radius_err
+    assert score.engine_evaluations < per_pose.engine_evaluations  # the rule stopped some poses early here
+    assert int(np.max(score.rounds)) <= int(np.max(per_pose.rounds))
+    with pytest.raises(UserError, match="stop must be"):
+        refined_scores(hand, shape, grid, tol=TOL, sizes=sizes, stop="chunk")

@@ -24,7 +24,9 @@ with plateaus of 1-3 rounds between them (each step an input region found), so o
 a plateau; the window and the pooled term cover that (measured in docs/design.md, "Adaptive per-pose
 refinement (issue 17)").  A pose stops when ``err <= tol * max(r, floor * mean_0)`` for r and r_cage alike,
 ``mean_0`` the round-0 mean of that radius over the valid poses, so that poses of radius near 0 do not run
-for ever (such a pose may keep an error of tol * floor * mean_0).  The score's error is the sum of the
+for ever (such a pose may keep an error of tol * floor * mean_0).  With ``stop="score"`` (opt-in) every pose of a chunk also stops
+once the chunk's summed estimates are within ``tol`` of its summed radii, for both radii: the scores, not each
+pose, meet the tolerance (measured in docs/design.md; not yet through the honesty check).  The score's error is the sum of the
 per-pose errors over the score's normalisation (``H_O_err = sum_q err_cage(q) / (U_max Q)``).  The
 estimate cannot see an input region the search never samples, and the search maximises forces, so it
 also finds the engine's errors that raise a force: docs/design.md states both as measured.
@@ -117,7 +119,7 @@ def refined_scores(hand, shape, grid=None, *, tol: float = 0.01, per_joint=None,
                    containment: bool = False, normalisation: str = "workspace", max_rounds: int = 24,
                    min_rounds: int = WINDOW, floor: float = 0.1, facets: int | None = None, top: int = 3,
                    cross: int = 8, explore: int = 32, max_level: int = 16, chunk: int = 128,
-                   verify: str | None = "polish", verify_facets: int | None = None,
+                   verify: str | None = "polish", verify_facets: int | None = None, stop: str = "pose",
                    keep_setpoints: bool = False, keep_refiners: list | None = None,
                    progress: Callable[[int, int], None] | None = None) -> AdaptiveScores:
     """H_O, the mean radii and the per-pose radii of ``hand`` and ``shape`` refined to ``tol``, with error estimates.
@@ -159,6 +161,11 @@ def refined_scores(hand, shape, grid=None, *, tol: float = 0.01, per_joint=None,
     verify_facets : int, optional
         Nearest facets verified per iteration (default
         :data:`~cagekit.metrics.adaptive_pose.VERIFY_FACETS`).
+    stop : {"pose", "score"}
+        The stopping rule (module docstring): ``"pose"``, each pose until its own estimates are within ``tol``;
+        ``"score"``, also every pose of a chunk at once when the chunk's summed estimates are within ``tol`` of
+        its summed radii (both radii; every pose's estimate finite), so the scores, not each pose, are refined to
+        ``tol``.  Opt-in: its estimates have not been through the honesty check (docs/design.md).
     max_level : int
         Finest lattice level (spacing h0 / 2**max_level) a set point is refined to.
     chunk : int
@@ -198,6 +205,8 @@ def refined_scores(hand, shape, grid=None, *, tol: float = 0.01, per_joint=None,
             "verify": _check_verify(verify), "verify_band": float(tol)}
     if verify_facets is not None:
         opts["verify_facets"] = int(verify_facets)
+    if stop not in ("pose", "score"):
+        raise UserError(f"stop must be 'pose' or 'score', got {stop!r}", source="stop")
     idx = valid_pose_indices(fld)
     partner = mirror_partner(fld)
     todo = idx if partner is None else idx[idx <= partner[idx]]
@@ -215,7 +224,8 @@ def refined_scores(hand, shape, grid=None, *, tol: float = 0.01, per_joint=None,
         vecs, pts = _finger_vectors(fld, part, d), _finger_points(fld, part)
         prs = [refine_pose(fld, np.unravel_index(int(q), grid.shape), [v[:, j] for v in vecs],
                            [p[:, j] for p in pts], r0[q], rc0[q], opts) for j, q in enumerate(part)]
-        _refine_chunk(prs, part, acc, tol, floors, max_rounds, min_rounds, stats, len(todo), progress)
+        _refine_chunk(prs, part, acc, tol, floors, max_rounds, min_rounds, stats, len(todo), progress,
+                      score_rule=stop == "score")
         for pr, q in zip(prs, part):
             stats["ev"] += pr.evaluated
             stats["pairs"] += pr.pairs_evaluated
@@ -231,8 +241,9 @@ def refined_scores(hand, shape, grid=None, *, tol: float = 0.01, per_joint=None,
     return _assemble(base, fld, acc, stats, tol, pj, d, normalisation, containment, time.perf_counter() - t0)
 
 
-def _refine_chunk(prs, part, acc, tol, floors, max_rounds, min_rounds, stats, total, progress):
-    """Refine a chunk of poses round by round, each until its stopping rule holds (module docstring)."""
+def _refine_chunk(prs, part, acc, tol, floors, max_rounds, min_rounds, stats, total, progress, score_rule=False):
+    """Refine a chunk of poses round by round, each until its stopping rule holds (module docstring), or with
+    ``score_rule`` all of them once the chunk's summed estimates are within ``tol`` of its summed radii."""
     live = [j for j, pr in enumerate(prs) if not pr.stencil.flat_axes()]
     for j, pr in enumerate(prs):  # a force component undefined for every input: radius 0 for any inputs
         if j not in live:
@@ -261,10 +272,23 @@ def _refine_chunk(prs, part, acc, tol, floors, max_rounds, min_rounds, stats, to
                 stats["done"] += 1
             else:
                 still.append(j)
+        if score_rule and still and _chunk_within(acc, part, tol):
+            acc["bad"][part[still]] = False
+            stats["done"] += len(still)
+            still = []
         live = still
         if progress is not None:
             progress(stats["done"], total)
     stats["done"] += len(live)
+
+
+def _chunk_within(acc, part, tol: float) -> bool:
+    """Whether the chunk's summed estimates are finite and within ``tol`` of its summed radii, for both radii."""
+    for r, e in (("r", "er"), ("rc", "erc")):
+        tot_r, tot_e = float(np.nansum(acc[r][part])), float(np.nansum(acc[e][part]))
+        if not np.isfinite(tot_e) or tot_e > tol * tot_r:
+            return False
+    return True
 
 
 def _assemble(base, fld, acc, stats, tol, pj, d, normalisation, containment, seconds) -> AdaptiveScores:
