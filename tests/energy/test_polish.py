@@ -88,6 +88,31 @@ def test_polish_reaches_a_set_point_the_engine_misses_by_a_third_of_u_max():
     assert Ep[0, 0] <= 1e-8 * finger.u_max
 
 
+def test_polish_finds_the_narrow_basin_the_reference_solver_finds_on_two_joints():
+    """A deciding input of the honesty check's one failing hand (RP-p0.250-d0.231-phi0.393, 0.55 square, pose (3, 2,
+    1), the stencil pose below it): the engine settles with the revolute joint at its set point and the prismatic
+    joint yielding; the reference solver's optimum has the prismatic joint at its set point and the revolute joint
+    yielding 0.036 rad, 0.002 U_max lower.  The polish's coarse grid of (31, 21) missed it, from every start;
+    (61, 41) finds it (measured: the same energies as the reference solver to 4e-11 U_max at all 16 such inputs)."""
+    from cagekit.design.planar import PlanarConfig
+    from cagekit.energy.fast import finger_energy
+    from cagekit.energy.reference import solve_finger
+    from cagekit.geometry.shapes import parse_object
+
+    cfg = PlanarConfig()
+    finger = {d.id: d for d in cfg.designs()}["RP-p0.250-d0.231-phi0.393"].hand().fingers[0]
+    shape = parse_object("square:side=0.55")
+    pose = np.array([[-0.45454545454545453, 0.6666666666666667, 0.5235987755982988]])
+    theta = np.array([[2.04530772, 0.15251058]])
+    E, D = finger_energy(finger, shape, pose, theta, sizes=tuple(cfg.engine_sizes["2"]), independent=True)
+    ref = solve_finger(finger, shape, pose[0], theta[0])
+    assert abs(D[0, 0, 0] - theta[0, 0]) < 1e-9 and ref.displaced[0] < theta[0, 0] - 0.03  # the two basins
+    assert E[0, 0] - ref.energy > 1e-3 * finger.u_max
+    Ep, Dp = polish_energy(finger, shape, pose, theta, E, D)
+    assert abs(Ep[0, 0] - ref.energy) <= 1e-9 * finger.u_max
+    assert np.allclose(Dp[0, 0], ref.displaced, atol=1e-6)
+
+
 def test_polish_of_a_pose_does_not_depend_on_the_poses_polished_with_it():
     """Each (set point, pose) is polished from the engine's answer there alone: bit for bit the same alone or in a
     stencil (here 3 poses and 3 set points of each (finger, object) group of test_fast's sample, 2- and 3-joint

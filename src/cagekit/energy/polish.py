@@ -27,8 +27,12 @@ __all__ = ["polish_energy", "polished_finger_energy"]
 #: Starts closer than this (rad or length units, max norm) to an earlier start are dropped.
 SEED_GAP = 1e-3
 #: The coarse component seeds (:func:`_component_seeds`): points per joint of the coarse grid by joint count (the
-#: reference solver's is (721,), (181, 91), (61, 41, 41)), and the starts taken from it.
-COARSE = {2: (31, 21), 3: (13, 11, 11)}
+#: reference solver's is (721,), (181, 91), (61, 41, 41)), and the starts taken from it.  Two joints: (61, 41) since
+#: session 13; on (31, 21) the polish missed a narrow basin the reference solver finds (RP-p0.250-d0.231-phi0.393
+#: with the 0.55 square: the revolute joint yielding 0.036 rad instead of the prismatic one, 0.002 U_max lower;
+#: tests/energy/test_polish.py), the one failing hand of the honesty check; the RR circle's recorded calls are
+#: unchanged (to 5e-12 U_max) and cost 1.3x.
+COARSE = {2: (61, 41), 3: (13, 11, 11)}
 COARSE_STARTS = 3
 #: A coarse seed whose value w . alpha lies more than this many coarse cells (sum_j w_j * step_j) below the best
 #: found so far is not solved, nor are the (lower) ones after it.  Measured on the 2-joint circle's refinement
