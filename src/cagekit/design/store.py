@@ -8,12 +8,13 @@ Tables::
     timings(design_id TEXT PRIMARY KEY, seconds REAL)   -- wall time of scoring each design, where measured
 
 A second *stage* of the same study (the planar sweep's refinement, :mod:`cagekit.design.refine`)
-lives in the same file under a prefix: tables ``refine_designs``, ``refine_results`` and ``refine_timings``, meta keys
-``refine_kind``, ``refine_config``, ``refine_config_hash``.
+lives in the same file under a prefix: tables ``refine_designs``, ``refine_results`` and
+``refine_timings``, meta keys ``refine_kind``, ``refine_config``, ``refine_config_hash``.
 
 A design's rows (its per-object results and its score) are written in one transaction, so a killed
-sweep never holds half a design.  WAL journaling keeps readers and the writer apart.  Timings are not results:
-:meth:`SweepStore.dump` leaves them out, and stores written before they existed get the table when resumed.
+sweep never holds half a design.  WAL journaling keeps readers and the writer apart.  Timings are not
+results: :meth:`SweepStore.dump` leaves them out, and stores written before they existed get the table when
+resumed.
 """
 
 from __future__ import annotations
@@ -129,12 +130,12 @@ class SweepStore:
                                                       extra TEXT);
                 CREATE TABLE IF NOT EXISTS {p}results(design_id TEXT NOT NULL, item TEXT NOT NULL,
                                                       values_json TEXT NOT NULL, PRIMARY KEY(design_id, item));
-                CREATE TABLE IF NOT EXISTS {p}timings(design_id TEXT PRIMARY KEY, seconds REAL);
                 """
             )
             con.executemany("INSERT OR REPLACE INTO meta VALUES (?, ?)",
                             [(f"{p}kind", kind), (f"{p}config", json.dumps(config, sort_keys=True, default=str)),
                              (f"{p}config_hash", h), (f"{p}version", __version__)])
+        store._create_timings()
         return store
 
     @classmethod
@@ -201,6 +202,7 @@ class SweepStore:
         return {r[0] for r in self.con.execute(f"SELECT id FROM {self._p}designs")}
 
     def _create_timings(self) -> None:
+        """The stage's timings table, created for a new stage and for one written before timings existed."""
         with self.con:
             self.con.execute(f"CREATE TABLE IF NOT EXISTS {self._p}timings(design_id TEXT PRIMARY KEY, seconds REAL)")
 

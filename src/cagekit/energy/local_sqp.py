@@ -5,8 +5,8 @@ It does what the polish asked of scipy's SLSQP, without SLSQP's Python wrapper, 
 solver and the gaps together (profiled on a 2-joint refinement: 76 s of SLSQP calls, 8 s of them in the solver
 itself and 17 s in the gaps and their Jacobian):
 
-* the gaps' Jacobian by forward differences, step sqrt(eps) max(1, |alpha_j|), backward at the upper bound (the
-  also the polish's SLSQP fallback's, :func:`gap_jacobian`);
+* the gaps' Jacobian by forward differences, step sqrt(eps) max(1, |alpha_j|), backward at the upper bound (also
+  the polish's SLSQP fallback's, :func:`gap_jacobian`);
 * per iteration the quadratic subproblem ``min 1/2 d'Bd - w'd`` over the linearised gaps and the bounds, solved
   exactly by active sets of at most n constraints (n <= 3 joints here: at most 130 sets), each a small linear
   system, the previous iteration's first (the subproblem is strictly convex: the first KKT point is the answer); B a damped (Powell) BFGS approximation of the Lagrangian's Hessian, from the identity;

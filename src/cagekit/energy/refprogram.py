@@ -11,7 +11,6 @@ spreading (:func:`spread_seeds`), the gap oracle's path tests (:class:`GapProble
 from __future__ import annotations
 
 import functools
-
 import math
 from dataclasses import dataclass
 
