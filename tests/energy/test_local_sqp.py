@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from cagekit.energy.local_sqp import active_sets, max_linear
+from cagekit.energy.polish import _sqp_args
 from cagekit.energy.reference import _Problem
 from tests.common import random_finger, random_pose, random_setpoint, random_shape
 
@@ -25,8 +26,7 @@ def test_converged_answers_are_admissible_and_no_worse_than_a_free_start():
                 x0 = f.lo + rng.random(n) * (th - f.lo)
                 if not prob.gap(x0) > 0.0:
                     continue
-                x, status = max_linear(x0, f.weights, f.lo, th, *prob.k, *prob.s, prob.px, prob.py, prob.c,
-                                       prob.sn, 200, 1e-12, active_sets(n))
+                x, status = max_linear(x0, f.weights, f.lo, th, *_sqp_args(prob), 200, 1e-12, active_sets(n))
                 runs += 1
                 if status != 0:
                     continue

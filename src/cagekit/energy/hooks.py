@@ -16,16 +16,26 @@ from numba.core import cgutils, types
 from numba.extending import intrinsic, overload
 
 __all__ = ["register_model", "model_record", "registered_models", "check_registered", "pose_context", "config_free", "free_grid",
-           "out_of_reach", "cell_gaps", "gap_from", "borrow"]
+           "out_of_reach", "cell_gaps", "gap_from", "link_gaps", "register_link_gaps", "borrow"]
 
 _IMPLS: dict[type, dict] = {}
 
 
 def register_model(model_cls: type, *, pose_context, config_free, free_grid, out_of_reach, gap_grid,
-                   gap_from) -> None:
-    """Bind a model (its ``namedtuple`` class) to its compiled functions (see the module docstring)."""
+                   gap_from, link_gaps=None) -> None:
+    """Bind a model (its ``namedtuple`` class) to its compiled functions (see the module docstring);
+    ``link_gaps``, needed only by the local solver (:mod:`cagekit.energy.local_sqp`), may be bound later
+    (:func:`register_link_gaps`)."""
     _IMPLS[model_cls] = {"pose_context": pose_context, "config_free": config_free, "free_grid": free_grid,
-                         "out_of_reach": out_of_reach, "gap_grid": gap_grid, "gap_from": gap_from}
+                         "out_of_reach": out_of_reach, "gap_grid": gap_grid, "gap_from": gap_from,
+                         "link_gaps": link_gaps}
+
+
+def register_link_gaps(model_cls: type, link_gaps) -> None:
+    """Bind a registered model's :func:`link_gaps` hook (its per-coordinate signed gaps)."""
+    if model_cls not in _IMPLS:
+        raise TypeError(f"no engine model registered for {model_cls.__name__}")
+    _IMPLS[model_cls]["link_gaps"] = link_gaps
 
 
 def model_record(name: str, fields: str, summary: str, attributes: str) -> type:
@@ -89,6 +99,20 @@ def cell_gaps(G, sizes, model, scene, ctx, gap):  # pragma: no cover - compiled 
 def gap_from(alpha, j0, model, scene, ctx):  # pragma: no cover - compiled only
     """A lower bound of the gap of links j0..n-1 (those that move with joint j0) at ``alpha``."""
     raise NotImplementedError("compiled hook")
+
+
+def link_gaps(alpha, model, scene, ctx, out):  # pragma: no cover - compiled only
+    """Fills ``out`` (n,) with the signed gap of the links each coordinate of ``alpha`` places (the least of them;
+    negative: overlap), exact where the gap is small; the local solver's constraints."""
+    raise NotImplementedError("compiled hook")
+
+
+@overload(link_gaps, inline="always")
+def _ov_link_gaps(alpha, model, scene, ctx, out):
+    impl = _impl(model, "link_gaps")
+    if impl is None:
+        raise TypeError(f"no link_gaps hook registered for {model} (see cagekit.energy.hooks.register_link_gaps)")
+    return lambda alpha, model, scene, ctx, out: impl(alpha, model, scene, ctx, out)
 
 
 @overload(gap_from, inline="always")

@@ -23,7 +23,7 @@ from __future__ import annotations
 import numba as nb
 import numpy as np
 
-from cagekit.energy.cspace import link_gaps
+from cagekit.energy.hooks import link_gaps
 
 __all__ = ["active_sets", "gap_jacobian", "max_linear"]
 
@@ -31,7 +31,7 @@ _EPS_STEP = float(np.finfo(float).eps) ** 0.5
 
 
 @nb.njit(cache=True)
-def _jacobian(a, theta, g0, types, lengths, angles, base_r, sign, discs, verts, starts, px, py, c, s, J, b, gb):
+def _jacobian(a, theta, g0, model, scene, ctx, J, b, gb):
     n = a.shape[0]
     for j in range(n):
         h = _EPS_STEP * max(1.0, abs(a[j]))
@@ -40,21 +40,20 @@ def _jacobian(a, theta, g0, types, lengths, angles, base_r, sign, discs, verts, 
         for k in range(n):
             b[k] = a[k]
         b[j] += h
-        link_gaps(b, types, lengths, angles, base_r, sign, discs, verts, starts, px, py, c, s, gb)
+        link_gaps(b, model, scene, ctx, gb)
         for i in range(n):
             J[i, j] = (gb[i] - g0[i]) / h
 
 
 @nb.njit(cache=True)
-def gap_jacobian(a, theta, types, lengths, angles, base_r, sign, discs, verts, starts, px, py, c, s):
+def gap_jacobian(a, theta, model, scene, ctx):
     """d gaps / d alpha (n, n) at ``a`` by the SQP's forward differences (backward at the upper bound ``theta``),
     for the polish's SLSQP fallback."""
     n = a.shape[0]
     g0 = np.empty(n)
-    link_gaps(a, types, lengths, angles, base_r, sign, discs, verts, starts, px, py, c, s, g0)
+    link_gaps(a, model, scene, ctx, g0)
     J = np.empty((n, n))
-    _jacobian(a, theta, g0, types, lengths, angles, base_r, sign, discs, verts, starts, px, py, c, s, J,
-              np.empty(n), np.empty(n))
+    _jacobian(a, theta, g0, model, scene, ctx, J, np.empty(n), np.empty(n))
     return J
 
 
@@ -180,10 +179,10 @@ def _violation(g) -> float:
 
 
 @nb.njit(cache=True)
-def max_linear(x0, w, lo, theta, types, lengths, angles, base_r, sign, discs, verts, starts, px, py, c, s,
-               maxiter, ftol, masks):
-    """The local maximiser of ``w . alpha`` over the gaps and the box from ``x0`` (module docstring), ``masks``
-    the subproblem's active sets (:func:`active_sets`): (alpha (n,), status)."""
+def max_linear(x0, w, lo, theta, model, scene, ctx, maxiter, ftol, masks):
+    """The local maximiser of ``w . alpha`` over the gaps and the box from ``x0`` (module docstring) for any model
+    with a :func:`cagekit.energy.hooks.link_gaps` hook, ``masks`` the subproblem's active sets
+    (:func:`active_sets`): (alpha (n,), status)."""
     n = x0.shape[0]
     m = 3 * n
     x = np.empty(n)
@@ -203,8 +202,8 @@ def max_linear(x0, w, lo, theta, types, lengths, angles, base_r, sign, discs, ve
     xn = np.empty(n)
     mu = 0.0
     active = -1
-    link_gaps(x, types, lengths, angles, base_r, sign, discs, verts, starts, px, py, c, s, g)
-    _jacobian(x, theta, g, types, lengths, angles, base_r, sign, discs, verts, starts, px, py, c, s, J, b, gb)
+    link_gaps(x, model, scene, ctx, g)
+    _jacobian(x, theta, g, model, scene, ctx, J, b, gb)
     for it in range(maxiter):
         for i in range(n):
             for j in range(n):
@@ -248,7 +247,7 @@ def max_linear(x0, w, lo, theta, types, lengths, angles, base_r, sign, discs, ve
         for _ in range(40):
             for j in range(n):
                 xn[j] = min(max(x[j] + t * d[j], lo[j]), theta[j])
-            link_gaps(xn, types, lengths, angles, base_r, sign, discs, verts, starts, px, py, c, s, gn)
+            link_gaps(xn, model, scene, ctx, gn)
             fn = 0.0
             for j in range(n):
                 fn -= w[j] * xn[j]
@@ -258,8 +257,7 @@ def max_linear(x0, w, lo, theta, types, lengths, angles, base_r, sign, discs, ve
             t *= 0.5
         if not accepted:
             return x, 3
-        _jacobian(xn, theta, gn, types, lengths, angles, base_r, sign, discs, verts, starts, px, py, c, s, Jn, b,
-                  gb)
+        _jacobian(xn, theta, gn, model, scene, ctx, Jn, b, gb)
         # damped BFGS on the Lagrangian's Hessian (the objective is linear: only the constraints' curvature)
         sv = np.empty(n)
         yv = np.zeros(n)

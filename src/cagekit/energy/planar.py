@@ -118,8 +118,14 @@ def _out_of_reach(model, scene, ctx, G, sizes):
     return math.sqrt((ctx[0] - bx) ** 2 + (ctx[1] - by) ** 2) > reach + ctx[4]
 
 
+@nb.njit(cache=True)
+def _link_gaps(alpha, model, scene, ctx, out):
+    cspace.link_gaps(alpha, model.types, model.lengths, model.angles, model.base_r, model.sign, scene[0], scene[1],
+                     scene[2], ctx[0], ctx[1], ctx[2], ctx[3], out)
+
+
 register_model(PlanarChain, pose_context=_pose_context, config_free=_config_free, free_grid=_free_grid,
-               out_of_reach=_out_of_reach, gap_grid=_gap_grid, gap_from=_gap_from)
+               out_of_reach=_out_of_reach, gap_grid=_gap_grid, gap_from=_gap_from, link_gaps=_link_gaps)
 
 
 def planar_chain(finger: Finger) -> PlanarChain:

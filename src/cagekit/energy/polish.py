@@ -102,8 +102,7 @@ def polish_energy(finger, shape, poses, setpoints, energy, displaced, *, coarse:
 
             def solve(seed, in_component, best):
                 x, status = (None, 1) if SOLVER != "sqp" else max_linear(
-                    np.asarray(seed, dtype=float), w, lo, th, *prob.k, *prob.s, prob.px, prob.py, prob.c, prob.sn,
-                    200, 1e-12, masks)
+                    np.asarray(seed, dtype=float), w, lo, th, *_sqp_args(prob), 200, 1e-12, masks)
                 if status == 2 and prob.gap(seed) < -1e-7:
                     # a start inside the object whose linearised way out lies beyond theta: SLSQP from such
                     # starts never gave a better admissible answer in the RR / RRP refinements' recorded calls
@@ -194,8 +193,17 @@ def _gap_jacobian(prob, a, theta) -> np.ndarray:
     theta; :func:`cagekit.energy.local_sqp.gap_jacobian`)."""
     from cagekit.energy.local_sqp import gap_jacobian
 
-    return gap_jacobian(np.asarray(a, dtype=float), np.asarray(theta, dtype=float), *prob.k, *prob.s, prob.px,
-                        prob.py, prob.c, prob.sn)
+    return gap_jacobian(np.asarray(a, dtype=float), np.asarray(theta, dtype=float), *_sqp_args(prob))
+
+
+def _sqp_args(prob) -> tuple:
+    """(model, scene, ctx) of a planar reference problem for the compiled SQP's hooks (built once per problem)."""
+    args = getattr(prob, "_sqp", None)
+    if args is None:
+        from cagekit.energy.planar import PlanarChain
+
+        args = prob._sqp = (PlanarChain(*prob.k), prob.s, (prob.px, prob.py, prob.c, prob.sn, 0.0))
+    return args
 
 
 def _box(finger, theta) -> tuple:
