@@ -205,8 +205,22 @@ def _out_of_reach(model, scene, ctx, G, sizes):
     return math.sqrt(bx * bx + by * by + bz * bz) > model.reach + ctx[12]
 
 
+@nb.njit(cache=True)
+def _link_gaps(alpha, model, scene, ctx, out):
+    """Per coordinate, the least gap of the links it places (level), at most 10: the ``link_gaps`` hook.  Exact
+    within the solid's bounding sphere plus the link radius, a lower bound beyond (:func:`_link_gap`)."""
+    for i in range(out.shape[0]):
+        out[i] = 10.0
+    F = _IDENT
+    for j in range(model.types.shape[0]):
+        J, B = _step(F, j, _q(model, j, alpha), model)
+        lev = max(model.level[j], 0)
+        out[lev] = min(out[lev], _link_gap(J, B, j, model, scene, ctx))
+        F = B
+
+
 register_model(JointChain, pose_context=_pose_context, config_free=_config_free, free_grid=_free_grid,
-               out_of_reach=_out_of_reach, gap_grid=_gap_grid, gap_from=_gap_from)
+               out_of_reach=_out_of_reach, gap_grid=_gap_grid, gap_from=_gap_from, link_gaps=_link_gaps)
 
 
 # --- forward kinematics -------------------------------------------------------------------------------------

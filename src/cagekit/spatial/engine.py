@@ -36,10 +36,10 @@ from cagekit.spatial.chainengine import default_sizes  # noqa: F401  (re-export:
 from cagekit.spatial.chainengine import finger_energy as chain_energy
 from cagekit.spatial.kernels import (capsule_gap_lb, frame_levels, frame_row, next_level,  # noqa: F401
                                      point_segment_dist2, rotation_ctx, segment_solid_gap, segment_to_body,
-                                     store_frame)
+                                     store_frame, to_body3)
 from cagekit.spatial.model import SpatialFinger
 
-__all__ = ["DHChain", "dh_chain", "finger_energy", "tendon_energy", "tendon_rest", "default_sizes", "rotation_ctx",
+__all__ = ["DHChain", "dh_chain", "finger_energy", "link_gaps", "tendon_energy", "tendon_rest", "default_sizes", "rotation_ctx",
            "chain_levers", "SPATIAL_TOL_P99", "SPATIAL_TOL_MAX"]
 
 #: Stated accuracy against :mod:`cagekit.spatial.reference` (fractions of the finger's U_max, 99th percentile
@@ -247,8 +247,40 @@ def _out_of_reach(model, scene, ctx, G, sizes):
     return math.sqrt(bx * bx + by * by + bz * bz) > reach + ctx[12]
 
 
+#: Gaps beyond this (normalised length) are reported as it: such links are far from any contact.
+GAP_CAP = 10.0
+
+
+@nb.njit(cache=True)
+def _exact_cap_gap(ax, ay, az, bx, by, bz, mirror, scene, ctx):
+    qx, qy, qz = to_body3(ax, mirror * ay, az, ctx)
+    sx, sy, sz = to_body3(bx, mirror * by, bz, ctx)
+    return segment_solid_gap(qx, qy, qz, sx, sy, sz, scene) - ctx[13]
+
+
+@nb.njit(cache=True)
+def link_gaps(alpha, model, scene, ctx, out):
+    """Per-joint signed gap of its link capsule (both parts) to the solid, at most :data:`GAP_CAP`; out (n,)
+    (:data:`GAP_CAP` where the joint has no colliding link).  The engine's ``link_gaps`` hook (the local solver's
+    constraints: a finite cap keeps its finite differences finite)."""
+    F = _base12(model.base)
+    for j in range(alpha.shape[0]):
+        G, px, py, pz, d, a = _step12(F, j, alpha[j], model.types, model.dh)
+        g = np.inf
+        if model.collide[j] == 0:
+            out[j] = GAP_CAP
+            F = G
+            continue
+        if d != 0.0:
+            g = min(g, _exact_cap_gap(F[9], F[10], F[11], px, py, pz, model.mirror, scene, ctx))
+        if a != 0.0:
+            g = min(g, _exact_cap_gap(px, py, pz, G[9], G[10], G[11], model.mirror, scene, ctx))
+        out[j] = min(g, GAP_CAP)
+        F = G
+
+
 register_model(DHChain, pose_context=_pose_context, config_free=_config_free, free_grid=_free_grid,
-               out_of_reach=_out_of_reach, gap_grid=_gap_grid, gap_from=_gap_from)
+               out_of_reach=_out_of_reach, gap_grid=_gap_grid, gap_from=_gap_from, link_gaps=link_gaps)
 
 
 def chain_levers(finger: SpatialFinger) -> np.ndarray:

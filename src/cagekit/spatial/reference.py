@@ -46,37 +46,10 @@ from scipy import optimize
 from cagekit.constants import TOL_CONTACT
 from cagekit.energy.refprogram import (SPATIAL_COARSE, FingerSolution, GapProblem, coarse_axes_through, grid_component,
                                        solve_box_program, spread_seeds)
-from cagekit.spatial.engine import _base12, _step12, dh_chain, rotation_ctx
-from cagekit.spatial.kernels import segment_solid_gap, to_body3
+from cagekit.spatial.engine import dh_chain, link_gaps, rotation_ctx
 from cagekit.spatial.model import SpatialFinger
 
 __all__ = ["FingerSolution", "solve_finger", "link_gaps", "coarse_sizes", "open_component", "tendon_potential"]
-
-@nb.njit(cache=True)
-def _cap_gap(ax, ay, az, bx, by, bz, mirror, scene, ctx):
-    qx, qy, qz = to_body3(ax, mirror * ay, az, ctx)
-    sx, sy, sz = to_body3(bx, mirror * by, bz, ctx)
-    return segment_solid_gap(qx, qy, qz, sx, sy, sz, scene) - ctx[13]
-
-
-@nb.njit(cache=True)
-def link_gaps(alpha, model, scene, ctx, out):
-    """Per-joint signed gap of its link capsule (both parts) to the solid; out (n,) (inf: no link)."""
-    F = _base12(model.base)
-    for j in range(alpha.shape[0]):
-        G, px, py, pz, d, a = _step12(F, j, alpha[j], model.types, model.dh)
-        g = np.inf
-        if model.collide[j] == 0:
-            out[j] = g
-            F = G
-            continue
-        if d != 0.0:
-            g = min(g, _cap_gap(F[9], F[10], F[11], px, py, pz, model.mirror, scene, ctx))
-        if a != 0.0:
-            g = min(g, _cap_gap(px, py, pz, G[9], G[10], G[11], model.mirror, scene, ctx))
-        out[j] = g
-        F = G
-
 
 def coarse_sizes(finger: SpatialFinger) -> tuple[int, ...]:
     """Points per joint of the reference solver's coarse joint grid for ``finger`` (one int per joint).

@@ -103,6 +103,8 @@ class RefinedObject:
         (:class:`~cagekit.spatial.field.SpatialField`).
     checked, jumps : int
         Inputs step-checked, and of those not resolved by the stencil (force set to 0; module docstring).
+    undefined : int
+        Inputs in contact whose exact force is not defined (force set to 0; :mod:`cagekit.spatial.envelope`).
     """
 
     object: str
@@ -125,6 +127,7 @@ class RefinedObject:
     all_reach: int = 0
     checked: int = 0
     jumps: int = 0
+    undefined: int = 0
 
     def to_dict(self) -> dict:
         """JSON-ready summary (without the per-pose arrays)."""
@@ -132,13 +135,13 @@ class RefinedObject:
                 "M_avg_uniform": self.m_avg_uniform, "converged": self.converged,
                 "unconverged_poses": self.n_unconverged, "tol": self.tol, "start_per_joint": self.per_joint,
                 "engine_evaluations": self.evaluations, "checked_inputs": self.checked, "jump_inputs": self.jumps,
-                "seconds": round(self.seconds, 3)}
+                "undefined_inputs": self.undefined, "seconds": round(self.seconds, 3)}
 
 
 def refined_object(hand, solid, workspace, *, tol: float = 0.02, per_joint: int = 3, h: float = 0.025, sizes=None,
                    max_rounds: int = 16, min_rounds: int = WINDOW, floor: float = 0.1, facets: int = FACETS,
-                   top: int = 2, explore: int = 8, max_level: int = 10, check: bool = True, progress=None,
-                   keep_refiners: list | None = None) -> RefinedObject:
+                   top: int = 2, explore: int = 8, max_level: int = 10, check: bool = True,
+                   forces: str = "envelope", progress=None, keep_refiners: list | None = None) -> RefinedObject:
     """M_avg of ``hand`` and ``solid`` over ``workspace``, refined per pose to ``tol`` (module docstring).
 
     Parameters
@@ -156,6 +159,9 @@ def refined_object(hand, solid, workspace, *, tol: float = 0.02, per_joint: int 
     max_rounds, min_rounds, floor, facets, top, explore, max_level
         The refinement and its stopping rule (module docstring); ``max_level`` the finest lattice level
         (spacing h0 / 2**max_level).
+    forces : "envelope" or "stencil"
+        The inputs' forces (module docstring, "Exact forces"): exact at the pose (the default) or stencil
+        differences with the step check (``check``; tendon-coupled fingers always).
     progress : callable(done, total), optional
     keep_refiners : list, optional
         Each refined pose's :class:`PoseRefiner6` is appended to it (for checks).
@@ -184,9 +190,13 @@ def refined_object(hand, solid, workspace, *, tol: float = 0.02, per_joint: int 
     inputs = np.tile(np.array([int(per_joint) ** len(sm.lo) for sm in summands(hand)], dtype=np.int64), (P, 1))
     mean0 = float(np.mean(r0[valid])) if len(valid) else 0.0
     opts = {"per_joint": int(per_joint), "sizes": sizes, "facets": int(facets), "top": int(top),
-            "explore": int(explore), "max_level": int(max_level), "check": bool(check), "band": float(tol)}
+            "explore": int(explore), "max_level": int(max_level), "check": bool(check), "band": float(tol),
+            "forces": str(forces)}
     prs = {p: PoseRefiner6(fld, p, r0[p], opts) for p in live}
-    counts = {"evaluated": 0, "checked": 0, "jumps": 0}
+    r0 = r0.copy()
+    for p, pr in prs.items():  # round 0 with the refinement's own forces (exact ones differ from the stencil's)
+        r0[p] = pr.r[0]
+    counts = {"evaluated": 0, "checked": 0, "jumps": 0, "undefined": 0}
     bad = np.zeros(P, dtype=bool)
     bad[live] = True
     rates: list[float] = []
@@ -229,4 +239,5 @@ def refined_object(hand, solid, workspace, *, tol: float = 0.02, per_joint: int 
     me = float(np.nansum(err[ok]) / Q) if Q else 0.0
     return RefinedObject(solid.spec, Q, m, me, m0, r, err, rounds, not bad.any(), int(bad.sum()), counts["evaluated"],
                          inputs, float(tol), int(per_joint), time.perf_counter() - t0, int(fld.defined[:, 0].sum()),
-                         int(fld.valid.sum()), int(fld.all_reach.sum()), counts["checked"], counts["jumps"])
+                         int(fld.valid.sum()), int(fld.all_reach.sum()), counts["checked"], counts["jumps"],
+                         counts["undefined"])

@@ -105,30 +105,50 @@ class PoseRefiner6:
         grads = field.finger_gradients
         pj = int(opts["per_joint"])
         self.summands = summands(self.hand)
+        envelope = opts.get("forces", "envelope") == "envelope"
+        if opts.get("forces", "envelope") not in ("envelope", "stencil"):
+            raise ValueError(f"forces must be 'envelope' or 'stencil', got {opts.get('forces')!r}")
+        self.exact_finger = [envelope and getattr(f, "coupling", None) is None for f in self.hand.fingers]
+        self.evaluated = 0
+        self.undefined = 0  # inputs in contact whose exact force is not defined (force 0; envelope_forces' ok)
         self.sets, self.parts = [], []  # per summand: its lattice, and each member's forces (S, 6)
         for sm in self.summands:
             idx = np.array(list(itertools.product(range(pj), repeat=len(sm.lo))), dtype=np.int64).reshape(-1, len(sm.lo))
             theta0 = np.array(list(itertools.product(*[np.linspace(a, b, pj) for a, b in zip(sm.lo, sm.hi)])))
-            # each member's uniform input of the field (its C-order product grid of pj per actuator)
-            parts = [grads[k][np.ravel_multi_index(tuple(idx[:, m].T), (pj,) * len(m)), p]
-                     for k, m in zip(sm.fingers, sm.maps)]
+            # each member's uniform input of the field (its C-order product grid of pj per actuator), or its exact forces
+            parts = [self.forces(k, th) if self.exact_finger[k] else
+                     grads[k][np.ravel_multi_index(tuple(idx[:, m].T), (pj,) * len(m)), p]
+                     for k, m, th in zip(sm.fingers, sm.maps, sm.split(theta0))]
             self.parts.append(parts)
             self.sets.append(FingerSet(sm.lo, sm.hi, pj, theta0, np.sum(parts, axis=0),
                                        np.zeros((len(theta0), 1, 1))))  # no joint points: no caging radius
-        self.r = [float(r0)]
-        self.evaluated = 0
+            self.sets[-1].exact[:] = self._exact(sm)
+        self.r = [float(r0) if not any(self.exact_finger) else float(self.radius())]
         self.checked = 0  # inputs step-checked (step_check)
         self.jumps = 0  # of those, found not resolved by the stencil (force set to 0)
         self.incomplete = False
         self._half = None
         self._sobol: dict = {}
 
+    def _exact(self, sm: Summand) -> bool:
+        return all(self.exact_finger[f] for f in sm.fingers)
+
     def forces(self, k: int, theta: np.ndarray) -> np.ndarray:
-        """Forces (S, 6) of finger k's inputs ``theta`` (S, n_k) at the pose (the engine, independent mode)."""
+        """Forces (S, 6) of finger k's inputs ``theta`` (S, n_k) at the pose: exact (:mod:`cagekit.spatial.envelope`;
+        0 where undefined) or central differences on the stencil (the engine, independent mode)."""
         from cagekit.energy.gradients import gradient6
         from cagekit.spatial.engine import finger_energy
 
         sizes = self.opts.get("sizes")
+        if self.exact_finger[k]:
+            from cagekit.spatial.envelope import envelope_forces
+
+            E, F, ok = envelope_forces(self.hand.fingers[k], self.solid, self.poses[0], theta,
+                                       sizes=None if sizes is None else sizes[k])
+            self.evaluated += len(theta)
+            self.undefined += int(np.sum(~ok & np.isfinite(E) & (E > 0)))
+            F[~ok] = 0.0
+            return F
         E, _ = finger_energy(self.hand.fingers[k], self.solid, self.poses, np.ascontiguousarray(theta, dtype=float),
                              sizes=None if sizes is None else sizes[k], independent=True)
         self.evaluated += E.size
@@ -173,6 +193,7 @@ class PoseRefiner6:
                 parts = [self.forces(f, th) for f, th in zip(sm.fingers, sm.split(S.value(ms)))]
                 self.parts[k] = [np.vstack([a, b]) for a, b in zip(self.parts[k], parts)]
                 S.add(ms, np.array(list(new.values())), np.sum(parts, axis=0), np.zeros((len(ms), 1, 1)))
+                S.exact[len(S.exact) - len(ms):] = self._exact(sm)
         if self.opts.get("check", True):
             self.check_deciding()
             r = float(self.radius())
