@@ -32,16 +32,51 @@ def _checked_uniform(hand, solid, ws, sizes, per_joint):
     fld = compute_spatial_field(hand, solid, ws, per_joint=per_joint, tendon_inputs=per_joint, sizes=sizes,
                                 independent=True)
     pr = PoseRefiner6(fld, 0, field_radii(fld)[0], {"per_joint": per_joint, "sizes": sizes, "facets": 8, "top": 2,
-                                                    "explore": 0, "max_level": 10, "band": 0.02})
+                                                    "explore": 0, "max_level": 10, "band": 0.02, "forces": "stencil"})
     pr.check_deciding()
     return float(pr.radius())
 
 
-def test_refined_radius_against_brute_force_grid(qf):
-    """From 3 inputs per actuator (9, 9, 27, 27 inputs per finger at round 0) the refinement finds at least what a uniform grid of 17 per actuator (289, 289, 4913, 4913 inputs) finds, to 1%, and not
-    more than 5% beyond it (measured: 0.1790 against 0.1749; the 9-grid gives 0.1481, the 5-grid 0.088)."""
+def _exact_uniform(hand, solid, pose, sizes, per_joint):
+    """Radius at ``pose`` of the uniform grid of ``per_joint`` inputs per actuator with exact forces (undefined: 0)."""
+    import itertools
+
+    from cagekit.spatial.envelope import envelope_forces
+    from cagekit.spatial.minkowski import minkowski_radius
+
+    forces = []
+    for f, sz in zip(hand.fingers, sizes):
+        th = np.array(list(itertools.product(*[np.linspace(a, b, per_joint) for a, b in zip(f.input_lo, f.input_hi)])))
+        _, F, ok = envelope_forces(f, solid, pose, th, sizes=sz)
+        F[~ok] = 0.0
+        forces.append(F)
+    return float(minkowski_radius(forces, batch=8))
+
+
+def test_exact_force_refinement_reports_the_starts_disagreement(qf):
+    """Exact forces (the default): the refinements from 3 and 5 inputs per actuator disagree at this pose (measured
+    0.163 and 0.231: the search from 3 misses the branch of finger 2 that pushes along -z), so the pose is reported
+    unconverged with an estimate that covers the disagreement, and the estimate covers the radius of the uniform
+    33-per-actuator grid (1089, 1089, 35937, 35937 inputs; measured 0.2415, the 17-grid 0.2127), which the refined
+    radius reaches to 10%."""
     hand, solid, ws, sizes = qf
     res = refined_object(hand, solid, ws, tol=0.02, per_joint=3, sizes=sizes)
+    r, e = float(res.radius[0]), float(res.radius_err[0])
+    fine = _exact_uniform(hand, solid, ws.flat[0], sizes, 33)
+    assert fine > 0.2
+    assert not res.converged and res.n_unconverged == 1
+    assert abs(r - fine) <= e, (r, e, fine)
+    assert r >= 0.9 * fine
+    assert e <= 0.5 * r
+
+
+def test_refined_radius_against_brute_force_grid(qf):
+    """Stencil forces with the step check (``forces="stencil"``): from 3 inputs per actuator (9, 9, 27, 27 inputs per
+    finger at round 0) the refinement finds at least what a uniform grid of 17 per actuator (289, 289, 4913, 4913
+    inputs) finds, to 1%, and not more than 5% beyond it (measured: 0.1790 against 0.1749; the 9-grid gives 0.1481,
+    the 5-grid 0.088)."""
+    hand, solid, ws, sizes = qf
+    res = refined_object(hand, solid, ws, tol=0.02, per_joint=3, sizes=sizes, forces="stencil")
     fine = _checked_uniform(hand, solid, ws, sizes, 17)
     r = float(res.radius[0])
     assert res.converged and res.radius_err[0] <= 0.02 * r
@@ -57,7 +92,7 @@ def test_stencil_forces_are_the_fields(qf):
     hand, solid, ws, sizes = qf
     fld = compute_spatial_field(hand, solid, ws, per_joint=3, tendon_inputs=3, sizes=sizes, independent=True)
     pr = PoseRefiner6(fld, 0, 0.0, {"per_joint": 3, "sizes": sizes, "facets": 8, "top": 2, "explore": 0,
-                                    "max_level": 10})
+                                    "max_level": 10, "forces": "stencil"})
     for k in range(len(hand.fingers)):
         np.testing.assert_array_equal(pr.forces(k, fld.finger_inputs[k]), fld.finger_gradients[k][:, 0])
 
@@ -92,7 +127,7 @@ def test_shared_inputs_round0_is_coupled_sets():
     assert len(pos) == 2
     for p in pos:
         pr = PoseRefiner6(fld, int(p), r[p], {"per_joint": 3, "sizes": sizes, "facets": 8, "top": 2, "explore": 0,
-                                              "max_level": 10})
+                                              "max_level": 10, "forces": "stencil"})
         assert [len(s) for s in pr.sets] == [3 ** 5, 27, 27]
         assert abs(float(pr.radius()) - r[p]) <= 1e-9 * r[p]
 

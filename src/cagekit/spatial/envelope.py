@@ -42,8 +42,9 @@ __all__ = ["envelope_forces", "POSE_STEP", "KKT_STEP"]
 
 #: Pose step (normalised length; rotations POSE_STEP / rho) of the gaps' central differences.
 POSE_STEP = 1e-6
-#: The largest step (max norm) of the KKT subproblem at an accepted optimum.
-KKT_STEP = 1e-8
+#: The largest step (max norm) of the KKT subproblem at an accepted optimum (the SQP stops on its objective's change,
+#: leaving steps of 1e-8 to 1e-6 at ~5% of 4-joint Allegro inputs; the energy is then within |w| KKT_STEP).
+KKT_STEP = 1e-6
 #: Overlap tolerated at an accepted optimum (normalised length).
 FREE_TOL = 1e-9
 #: Points of the straight path from the engine's configuration checked collision-free.
@@ -89,7 +90,7 @@ def _multipliers(x, w, lo, theta, model, scene, ctx, masks, lam):
 
 
 @nb.njit(cache=True)
-def _envelope(A0, TH, E0, w, lo, model, scene, ctxs, step, masks, maxiter, energy, force, ok):
+def _envelope(A0, TH, E0, w, lo, model, scene, ctxs, step, masks, maxiter, energy, force, why):
     S, n = A0.shape
     lam = np.zeros(3 * n)
     g = np.empty(n)
@@ -102,14 +103,14 @@ def _envelope(A0, TH, E0, w, lo, model, scene, ctxs, step, masks, maxiter, energ
             force[s, k] = 0.0
         if E0[s] != E0[s]:  # NaN: the open finger overlaps the object
             energy[s] = E0[s]
-            ok[s] = False
+            why[s] = 1
             continue
         th = TH[s]
         wth = 0.0
         for j in range(n):
             wth += w[j] * th[j]
         energy[s] = E0[s]
-        ok[s] = True
+        why[s] = 0
         if E0[s] <= 0.0:  # at its set point: no contact force
             continue
         x0 = A0[s]
@@ -120,19 +121,21 @@ def _envelope(A0, TH, E0, w, lo, model, scene, ctxs, step, masks, maxiter, energ
             v0 += w[j] * x0[j]
             v += w[j] * x[j]
         link_gaps(x, model, scene, ctx, g)
-        good = status == 0 and v >= v0 - 1e-13 * (1.0 + abs(v0)) and np.min(g) >= -FREE_TOL
-        if good:
+        if status != 0:
+            why[s] = 2
+        elif v < v0 - 1e-13 * (1.0 + abs(v0)) or np.min(g) < -FREE_TOL:
+            why[s] = 3
+        else:
             for t in range(1, PATH_SAMPLES):
                 f = t / PATH_SAMPLES
                 for j in range(n):
                     y[j] = x0[j] + f * (x[j] - x0[j])
                 if not config_free(y, model, scene, ctx):
-                    good = False
+                    why[s] = 4
                     break
-        if good:
-            good = _multipliers(x, w, lo, th, model, scene, ctx, masks, lam) <= KKT_STEP
-        if not good:
-            ok[s] = False
+        if why[s] == 0 and _multipliers(x, w, lo, th, model, scene, ctx, masks, lam) > KKT_STEP:
+            why[s] = 5
+        if why[s] != 0:
             continue
         energy[s] = max(0.0, wth - v)
         for k in range(6):
@@ -145,7 +148,7 @@ def _envelope(A0, TH, E0, w, lo, model, scene, ctxs, step, masks, maxiter, energ
             force[s, k] = fk
 
 
-def envelope_forces(finger, solid, pose, setpoints, *, sizes=None, maxiter: int = 100
+def envelope_forces(finger, solid, pose, setpoints, *, sizes=None, maxiter: int = 100, return_reason: bool = False
                     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Polished U* and exact forces -grad U* of a fully actuated spatial finger (DH or general chain) at one pose.
 
@@ -166,6 +169,9 @@ def envelope_forces(finger, solid, pose, setpoints, *, sizes=None, maxiter: int 
         -grad U* in the stencil's coordinates (module docstring); 0 where U* = 0 or ``ok`` is False.
     ok : (S,) bool
         The force is defined: the polish converged to an admissible KKT point (False also where U* is NaN).
+        With ``return_reason``, instead (S,) int: 0 defined, 1 U* NaN, 2 the SQP did not converge, 3 its answer
+        overlaps the object or is worse than the engine's, 4 its path from the engine's configuration is not free,
+        5 no KKT point there.
     """
     from cagekit.spatial.chain import ChainFinger
     from cagekit.spatial.chainengine import joint_chain
@@ -182,11 +188,13 @@ def envelope_forces(finger, solid, pose, setpoints, *, sizes=None, maxiter: int 
     stencil = stencil_poses(pose[None], POSE_STEP, solid.radius)[0]
     ctxs = tuple(rotation_ctx(p, solid.params, float(model.radius)) for p in stencil)
     S, n = theta.shape
-    energy, force, ok = np.empty(S), np.empty((S, 6)), np.empty(S, dtype=bool)
+    energy, force, why = np.empty(S), np.empty((S, 6)), np.empty(S, dtype=np.int64)
     _envelope(np.ascontiguousarray(D[:, 0, :]), theta, np.ascontiguousarray(E[:, 0]),
               np.asarray(finger.weights, dtype=float), np.asarray(finger.lo, dtype=float), model, solid.params, ctxs,
-              POSE_STEP, _masks(n), int(maxiter), energy, force, ok)
-    return energy, force, ok
+              POSE_STEP, _masks(n), int(maxiter), energy, force, why)
+    if return_reason:
+        return energy, force, why
+    return energy, force, why == 0
 
 
 _MASKS: dict[int, np.ndarray] = {}

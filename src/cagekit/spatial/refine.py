@@ -141,7 +141,8 @@ class RefinedObject:
 def refined_object(hand, solid, workspace, *, tol: float = 0.02, per_joint: int = 3, h: float = 0.025, sizes=None,
                    max_rounds: int = 16, min_rounds: int = WINDOW, floor: float = 0.1, facets: int = FACETS,
                    top: int = 2, explore: int = 8, max_level: int = 10, check: bool = True,
-                   forces: str = "envelope", progress=None, keep_refiners: list | None = None) -> RefinedObject:
+                   forces: str = "envelope", restarts: int | None = None, progress=None,
+                   keep_refiners: list | None = None) -> RefinedObject:
     """M_avg of ``hand`` and ``solid`` over ``workspace``, refined per pose to ``tol`` (module docstring).
 
     Parameters
@@ -162,6 +163,9 @@ def refined_object(hand, solid, workspace, *, tol: float = 0.02, per_joint: int 
     forces : "envelope" or "stencil"
         The inputs' forces (module docstring, "Exact forces"): exact at the pose (the default) or stencil
         differences with the step check (``check``; tendon-coupled fingers always).
+    restarts : int, optional
+        Further refinements from the nested finer start grids 2 per_joint - 1, ... (module docstring, "Restarts");
+        default 1 with exact forces on every finger, else 0.
     progress : callable(done, total), optional
     keep_refiners : list, optional
         Each refined pose's :class:`PoseRefiner6` is appended to it (for checks).
@@ -184,18 +188,53 @@ def refined_object(hand, solid, workspace, *, tol: float = 0.02, per_joint: int 
     valid = np.flatnonzero(fld.valid)
     grads = fld.finger_gradients
     live = [int(p) for p in valid if all(np.all(np.isfinite(g[:, p])) for g in grads)]
-    r, err = r0.copy(), np.where(np.isnan(r0), np.nan, 0.0)
-    err[live] = np.inf  # until a pose's window of rounds is full (max_rounds < min_rounds: unknown)
-    rounds = np.zeros(P, dtype=np.int64)
-    inputs = np.tile(np.array([int(per_joint) ** len(sm.lo) for sm in summands(hand)], dtype=np.int64), (P, 1))
     mean0 = float(np.mean(r0[valid])) if len(valid) else 0.0
     opts = {"per_joint": int(per_joint), "sizes": sizes, "facets": int(facets), "top": int(top),
             "explore": int(explore), "max_level": int(max_level), "check": bool(check), "band": float(tol),
             "forces": str(forces)}
-    prs = {p: PoseRefiner6(fld, p, r0[p], opts) for p in live}
+    exact = forces == "envelope" and all(getattr(f, "coupling", None) is None for f in hand.fingers)
+    if restarts is None:
+        restarts = 1 if exact else 0
+    if restarts and not exact:
+        raise UserError("restarts need exact forces on every finger (forces='envelope', no tendon-coupled finger)",
+                        source="restarts")
+    run = dict(tol=tol, live=live, fld=fld, P=P, mean0=mean0, max_rounds=max_rounds, min_rounds=min_rounds,
+               floor=floor, hand=hand, progress=progress, keep_refiners=keep_refiners)
+    r, err, rounds, inputs, bad, counts, r0 = _refine_all(r0, opts, **run)
+    pj = int(per_joint)
+    for _ in range(int(restarts)):  # the nested start grids (module docstring, "Restarts")
+        pj = 2 * pj - 1
+        r2, err2, rounds2, inputs2, bad2, counts2, _ = _refine_all(r0, dict(opts, per_joint=pj), **run)
+        with np.errstate(invalid="ignore"):
+            gap = np.abs(r2 - r)
+            take = r2 > r
+        r = np.where(take, r2, r)
+        err = np.fmax(np.fmax(err, err2), gap)
+        rounds = rounds + rounds2
+        inputs = inputs + inputs2
+        bad = bad | bad2 | (gap > tol * np.maximum(r, floor * mean0))
+        counts = {key: counts[key] + counts2[key] for key in counts}
+    m0 = float(np.nansum(r0[ok]) / Q) if Q else 0.0
+    m = float(np.nansum(r[ok]) / Q) if Q else 0.0
+    me = float(np.nansum(err[ok]) / Q) if Q else 0.0
+    return RefinedObject(solid.spec, Q, m, me, m0, r, err, rounds, not bad.any(), int(bad.sum()), counts["evaluated"],
+                         inputs, float(tol), int(per_joint), time.perf_counter() - t0, int(fld.defined[:, 0].sum()),
+                         int(fld.valid.sum()), int(fld.all_reach.sum()), counts["checked"], counts["jumps"],
+                         counts["undefined"])
+
+
+def _refine_all(r0, opts, *, tol, live, fld, P, mean0, max_rounds, min_rounds, floor, hand, progress, keep_refiners):
+    """The refinement of every live pose from one start (``opts["per_joint"]``): (radius, err, rounds, inputs, bad,
+    counts, round-0 radii), arrays per workspace pose."""
     r0 = r0.copy()
+    prs = {p: PoseRefiner6(fld, p, r0[p], opts) for p in live}
     for p, pr in prs.items():  # round 0 with the refinement's own forces (exact ones differ from the stencil's)
         r0[p] = pr.r[0]
+    r, err = r0.copy(), np.where(np.isnan(r0), np.nan, 0.0)
+    err[live] = np.inf  # until a pose's window of rounds is full (max_rounds < min_rounds: unknown)
+    rounds = np.zeros(P, dtype=np.int64)
+    inputs = np.tile(np.array([int(opts["per_joint"]) ** len(sm.lo) for sm in summands(hand)], dtype=np.int64),
+                     (P, 1))
     counts = {"evaluated": 0, "checked": 0, "jumps": 0, "undefined": 0}
     bad = np.zeros(P, dtype=bool)
     bad[live] = True
@@ -234,10 +273,4 @@ def refined_object(hand, solid, workspace, *, tol: float = 0.02, per_joint: int 
             counts[key] += getattr(pr, key)
     if keep_refiners is not None:
         keep_refiners.extend(prs.values())
-    m0 = float(np.nansum(r0[ok]) / Q) if Q else 0.0
-    m = float(np.nansum(r[ok]) / Q) if Q else 0.0
-    me = float(np.nansum(err[ok]) / Q) if Q else 0.0
-    return RefinedObject(solid.spec, Q, m, me, m0, r, err, rounds, not bad.any(), int(bad.sum()), counts["evaluated"],
-                         inputs, float(tol), int(per_joint), time.perf_counter() - t0, int(fld.defined[:, 0].sum()),
-                         int(fld.valid.sum()), int(fld.all_reach.sum()), counts["checked"], counts["jumps"],
-                         counts["undefined"])
+    return r, err, rounds, inputs, bad, counts, r0
