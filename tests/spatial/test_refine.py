@@ -53,21 +53,26 @@ def _exact_uniform(hand, solid, pose, sizes, per_joint):
     return float(minkowski_radius(forces, batch=8))
 
 
-def test_exact_force_refinement_reports_the_starts_disagreement(qf):
-    """Exact forces (the default): the refinements from 3 and 5 inputs per actuator disagree at this pose (measured
-    0.163 and 0.231: the search from 3 misses the branch of finger 2 that pushes along -z), so the pose is reported
-    unconverged with an estimate that covers the disagreement, and the estimate covers the radius of the uniform
-    33-per-actuator grid (1089, 1089, 35937, 35937 inputs; measured 0.2415, the 17-grid 0.2127), which the refined
-    radius reaches to 10%."""
+def test_exact_force_refinement_restarts_until_the_starts_agree(qf):
+    """Exact forces (the default).  Without restarts the refinement from 3 inputs per actuator stops as "converged"
+    far below a fine uniform grid (measured 0.163: it misses the branch of finger 2 that pushes along -z); with one
+    restart (5 per actuator) the union of the runs rises by more than tol, so the pose is unconverged with an estimate
+    that covers the rise; the default (up to two restarts: 3, 5, 9) converges, and no finer lower bound exceeds its
+    upper end: the uniform 33-per-actuator grid (1089, 1089, 35937, 35937 inputs; measured 0.2415, the 17-grid
+    0.2127) is at most r + err (measured 0.2419 +- 0.0007), and r reaches it to 1%.  With exact forces every radius is that of a subset
+    of the continuous force set, so the larger of two is the closer to the continuous radius."""
     hand, solid, ws, sizes = qf
-    res = refined_object(hand, solid, ws, tol=0.02, per_joint=3, sizes=sizes)
-    r, e = float(res.radius[0]), float(res.radius_err[0])
     fine = _exact_uniform(hand, solid, ws.flat[0], sizes, 33)
     assert fine > 0.2
-    assert not res.converged and res.n_unconverged == 1
-    assert abs(r - fine) <= e, (r, e, fine)
-    assert r >= 0.9 * fine
-    assert e <= 0.5 * r
+    alone = refined_object(hand, solid, ws, tol=0.02, per_joint=3, sizes=sizes, restarts=0)
+    assert alone.converged and float(alone.radius[0]) < 0.8 * fine  # the failure the restarts are for
+    once = refined_object(hand, solid, ws, tol=0.02, per_joint=3, sizes=sizes, restarts=1)
+    r1, e1 = float(once.radius[0]), float(once.radius_err[0])
+    assert not once.converged and r1 - e1 <= float(alone.radius[0]) + 1e-12 and r1 >= 0.95 * fine
+    res = refined_object(hand, solid, ws, tol=0.02, per_joint=3, sizes=sizes)
+    r, e = float(res.radius[0]), float(res.radius_err[0])
+    assert res.converged and e <= 0.02 * r
+    assert fine <= r + e and r >= 0.99 * fine, (r, e, fine)
 
 
 def test_refined_radius_against_brute_force_grid(qf):

@@ -15,39 +15,53 @@ as the planar :mod:`cagekit.metrics.adaptive` does for the plain radius:
    ``top`` inputs of each finger of largest support; their lattice neighbours at half the spacing they were
    last refined at are added (:class:`~cagekit.metrics.adaptive_lattice.FingerSet`; a new input starts one
    level coarser, so that a moving optimum travels at constant step), with ``explore`` inputs per finger
-   spread over the whole range (a scrambled Sobol' sequence, the search's global part).  New inputs are
-   evaluated on the pose's 13-point stencil only (:func:`~cagekit.spatial.field.stencil_poses`), and
-   :func:`~cagekit.energy.gradients.gradient6` gives their forces, exactly as a whole field of them would.
+   spread over the whole range (a scrambled Sobol' sequence, the search's global part).  New inputs get exact
+   forces at the pose (below), or with ``forces="stencil"`` central differences on the pose's 13-point stencil
+   (:func:`~cagekit.spatial.field.stencil_poses`, :func:`~cagekit.energy.gradients.gradient6`), exactly as a whole
+   field of them would.
 3. The error estimate and the stopping rule are the planar ones (:mod:`cagekit.metrics.adaptive`): after round
    k >= ``min_rounds``, err = GROWTH x max(c_k, c_pool x r_k), c_k the largest change of the pose's radius
    over the last WINDOW rounds, c_pool the largest relative change of the sum of the radii of the poses still
    refined; a pose stops when err <= tol x max(r, floor x mean_0).  M_avg_err = sum of the poses' errors / Q.
 
-**Energy jumps.**  U*(theta, q) of a spatial finger is not continuous in q everywhere: where the object enters the
-sweep of a closing finger, the finger stops behind it instead of at its set point, and U* jumps by up to a
-quarter of the finger's U_max between neighbouring stencil poses (measured on the Allegro: 1% of the stencil
-differences above 0.14 U_f).  A central difference across such a jump is no force the hand can apply at q, but
-it is a large vector, and a search for the largest supports finds exactly those: without a check the refined
-M_avg of the Allegro on the test workspace rose 29-fold over round 0's in 16 rounds, and kept rising.  So every
-input that decides a radius (the supporters within ``tol`` x r of the largest along the normals of the
-``facets`` nearest facets, :meth:`PoseRefiner6.check_deciding`) is **step-checked** each round: its forces are
-recomputed at step h / 2, and where some component differs by more than :data:`STEP_REL` (25%) of the larger of
-the two, the input's force is set to 0 (the stencil does not resolve a force there: a jump within h gives twice
-or none of the difference at h / 2; a smooth or kinked energy gives the same or a smaller one), until only
-checked inputs decide the radius.  The check changes the metric's definition, and a uniform field's M_avg
-(:func:`~cagekit.spatial.metric.hand_m_avg` without ``tol``) is not checked: a refined M_avg may be *below* the
-uniform M_avg of its own round 0 (model_qf, cube 0.3, the test workspace: 0.0100 against 0.0145, one pose whose
-whole radius of 0.375 came from jump inputs).  It costs 12 more evaluations per checked input.
+**Exact forces (the default, ``forces="envelope"``).**  Each input's force is -grad U* at the pose itself, from the
+contact multipliers of the engine's configuration polished to the continuous optimum (the envelope theorem,
+:mod:`cagekit.spatial.envelope`; it equals the reference solver's central differences to 1e-5, tested), one engine
+evaluation per input instead of the stencil's 13; round 0's uniform inputs get exact forces too, so round 0's
+radius (``m_avg_uniform``) is that of the exact forces.  Every force is one the hand applies at the pose, so a
+refined radius is a radius of a subset of the continuous force set: a lower bound of the continuous one, up to the
+engine's contact basins (a local polish; :mod:`cagekit.spatial.envelope`).  An input whose polish fails (measured
+2-4% of the Allegro's inputs in contact) gets force 0 (``undefined``), which can only lower the radius.
 
-**Measured not honest on 4-joint fingers.**  At an Allegro pose the refined radius (0.209 +- 0.004, "converged")
-was exceeded by brute-force uniform grids with the same check (0.225 and 0.236 at 9 and 11 inputs per joint), and
-more search (``explore=64``, ``top=6``, a start of 5 per actuator) raised it to 0.236-0.324: the search does not
-find the deciding inputs of four-joint fingers and the window estimate does not see it (docs/design.md).  On
-model_qf (2- and 3-joint fingers) the refined radius is within 1-2.3% above a 17-per-actuator grid (tested).
+**Restarts.**  The local search climbs the branches its start grid touches: on model_qf (0.3 cube, test pose 14)
+refinements from 3 and from 5 inputs per actuator stopped as "converged" at 0.163 and 0.231, the 3-start missing a
+branch of finger 2 that pushes along -z (the uniform 33-per-actuator grid: 0.2415; tests/spatial/test_refine.py).
+So with exact forces the refinement runs ``restarts`` more times (default 1) from the nested finer start grids
+(2 per_joint - 1 per actuator: 3, then 5, then 9), keeps each pose's largest radius, and its error estimate is the
+largest of the runs' window estimates and the runs' disagreement; a pose whose runs disagree by more than ``tol``
+is unconverged.  This detects a missed branch only when a finer start finds it.  Measured on the dissertation's
+Allegro with the 0.8 cube (test pose 31): refined 0.2311 +- 0.0002, converged, in 20 s; uniform grids with exact
+forces 0.160 (5 per joint), 0.203 (9), 0.2320 (17: 83,521 inputs per finger, 166 s). The refined radius is within
+0.4% of the 17-grid's, which lies 0.0009 above it: 4.5 times the estimate, within the tolerance of 2%.
 
-**What is not covered.**  The spatial engine's energies are up to ~1% of U_max from the reference solver
-(tests/spatial) and no continuous polish verifies them here (the planar refinement's :mod:`cagekit.energy.polish`
-has no spatial program yet), nor does the reference solver.  A pose that has not met its rule after ``max_rounds`` keeps the window estimate, which
+**Stencil forces (``forces="stencil"``; tendon-coupled fingers always) and energy jumps.**  U*(theta, q) of a
+spatial finger is not continuous in q everywhere: where the object enters the sweep of a closing finger, the finger
+stops behind it instead of at its set point, and U* jumps by up to a quarter of the finger's U_max between
+neighbouring stencil poses (measured on the Allegro: 1% of the stencil differences above 0.14 U_f).  A central
+difference across such a jump is no force the hand can apply at q, but it is a large vector, and a search for the
+largest supports finds exactly those: without a check the refined M_avg of the Allegro on the test workspace rose
+29-fold over round 0's in 16 rounds, and kept rising.  So with stencil forces every input that decides a radius
+(the supporters within ``tol`` x r of the largest along the normals of the ``facets`` nearest facets,
+:meth:`PoseRefiner6.check_deciding`) is **step-checked** each round: its forces are recomputed at step h / 2, and
+where some component differs by more than :data:`STEP_REL` (25%) of the larger of the two, the input's force is
+set to 0, until only checked inputs decide the radius.  The check changes the metric's definition, and a uniform
+field's M_avg (:func:`~cagekit.spatial.metric.hand_m_avg` without ``tol``) is not checked.  With stencil forces the
+estimate was measured not honest on 4-joint fingers (an Allegro pose: 0.209 +- 0.004 "converged", where uniform
+grids gave 0.225-0.236 and more search 0.236-0.324; docs/design.md).
+
+**What is not covered.**  The exact forces polish the engine's configuration locally: a contact basin the engine's
+closing moves miss is not searched for (the planar polish's coarse component seeds are not ported), and the
+path check is sampled.  A pose that has not met its rule after ``max_rounds`` keeps the window estimate, which
 for a radius still rising is not a bound (it is reported: ``converged``, ``n_unconverged``).  Hands with inputs
 shared between fingers (the Model B's spread joints) are refined as one summand per group
 (:class:`~cagekit.spatial.refine_pose.Summand`: inputs (v, the members' other actuators), force the members' sum),
@@ -164,15 +178,15 @@ def refined_object(hand, solid, workspace, *, tol: float = 0.02, per_joint: int 
         The inputs' forces (module docstring, "Exact forces"): exact at the pose (the default) or stencil
         differences with the step check (``check``; tendon-coupled fingers always).
     restarts : int, optional
-        Further refinements from the nested finer start grids 2 per_joint - 1, ... (module docstring, "Restarts");
-        default 1 with exact forces on every finger, else 0.
+        At most this many further refinements from the nested finer start grids 2 per_joint - 1, ... (module
+        docstring, "Restarts"); default 2 with exact forces on every finger, else 0.
     progress : callable(done, total), optional
     keep_refiners : list, optional
         Each refined pose's :class:`PoseRefiner6` is appended to it (for checks).
     """
     from cagekit.errors import UserError
     from cagekit.spatial.field import compute_spatial_field
-    from cagekit.spatial.minkowski import field_radii
+    from cagekit.spatial.minkowski import field_radii, minkowski_radius
 
     t0 = time.perf_counter()
     if not tol > 0:
@@ -194,25 +208,32 @@ def refined_object(hand, solid, workspace, *, tol: float = 0.02, per_joint: int 
             "forces": str(forces)}
     exact = forces == "envelope" and all(getattr(f, "coupling", None) is None for f in hand.fingers)
     if restarts is None:
-        restarts = 1 if exact else 0
+        restarts = 2 if exact else 0
     if restarts and not exact:
         raise UserError("restarts need exact forces on every finger (forces='envelope', no tendon-coupled finger)",
                         source="restarts")
     run = dict(tol=tol, live=live, fld=fld, P=P, mean0=mean0, max_rounds=max_rounds, min_rounds=min_rounds,
                floor=floor, hand=hand, progress=progress, keep_refiners=keep_refiners)
-    r, err, rounds, inputs, bad, counts, r0 = _refine_all(r0, opts, **run)
-    pj = int(per_joint)
+    r, err, rounds, inputs, bad, counts, r0, union = _refine_all(r0, opts, **run)
+    pj, again = int(per_joint), list(live)
     for _ in range(int(restarts)):  # the nested start grids (module docstring, "Restarts")
+        if not again:
+            break
         pj = 2 * pj - 1
-        r2, err2, rounds2, inputs2, bad2, counts2, _ = _refine_all(r0, dict(opts, per_joint=pj), **run)
-        with np.errstate(invalid="ignore"):
-            gap = np.abs(r2 - r)
-            take = r2 > r
-        r = np.where(take, r2, r)
-        err = np.fmax(np.fmax(err, err2), gap)
+        _, err2, rounds2, inputs2, bad2, counts2, _, sets2 = _refine_all(r0, dict(opts, per_joint=pj),
+                                                                         **dict(run, live=again))
+        still = []
+        for p in again:  # the union of the runs' inputs, and what this run added to it
+            union[p] = [np.vstack([a, b]) for a, b in zip(union[p], sets2[p])]
+            ru = max(float(minkowski_radius(union[p], batch=int(facets))), float(r[p]))
+            gap = ru - float(r[p])
+            r[p], err[p] = ru, max(float(err2[p]), gap)
+            bad[p] = bool(bad2[p]) or gap > tol * max(ru, floor * mean0)
+            if gap > tol * max(ru, floor * mean0):
+                still.append(p)
+        again = still
         rounds = rounds + rounds2
         inputs = inputs + inputs2
-        bad = bad | bad2 | (gap > tol * np.maximum(r, floor * mean0))
         counts = {key: counts[key] + counts2[key] for key in counts}
     m0 = float(np.nansum(r0[ok]) / Q) if Q else 0.0
     m = float(np.nansum(r[ok]) / Q) if Q else 0.0
@@ -225,7 +246,7 @@ def refined_object(hand, solid, workspace, *, tol: float = 0.02, per_joint: int 
 
 def _refine_all(r0, opts, *, tol, live, fld, P, mean0, max_rounds, min_rounds, floor, hand, progress, keep_refiners):
     """The refinement of every live pose from one start (``opts["per_joint"]``): (radius, err, rounds, inputs, bad,
-    counts, round-0 radii), arrays per workspace pose."""
+    counts, round-0 radii), arrays per workspace pose, and each live pose's final forces per summand."""
     r0 = r0.copy()
     prs = {p: PoseRefiner6(fld, p, r0[p], opts) for p in live}
     for p, pr in prs.items():  # round 0 with the refinement's own forces (exact ones differ from the stencil's)
@@ -236,6 +257,7 @@ def _refine_all(r0, opts, *, tol, live, fld, P, mean0, max_rounds, min_rounds, f
     inputs = np.tile(np.array([int(opts["per_joint"]) ** len(sm.lo) for sm in summands(hand)], dtype=np.int64),
                      (P, 1))
     counts = {"evaluated": 0, "checked": 0, "jumps": 0, "undefined": 0}
+    final: dict = {}
     bad = np.zeros(P, dtype=bool)
     bad[live] = True
     rates: list[float] = []
@@ -261,6 +283,7 @@ def _refine_all(r0, opts, *, tol, live, fld, P, mean0, max_rounds, min_rounds, f
                 if keep_refiners is None:  # a stopped pose's inputs are not needed again
                     for key in counts:
                         counts[key] += getattr(pr, key)
+                    final[p] = [S.forces for S in pr.sets]
                     del prs[p]
             else:
                 bad[p] = True
@@ -268,9 +291,10 @@ def _refine_all(r0, opts, *, tol, live, fld, P, mean0, max_rounds, min_rounds, f
         todo = still
         if progress is not None:
             progress(done, total)
-    for pr in prs.values():
+    for p, pr in prs.items():
         for key in counts:
             counts[key] += getattr(pr, key)
+        final[p] = [S.forces for S in pr.sets]
     if keep_refiners is not None:
         keep_refiners.extend(prs.values())
-    return r, err, rounds, inputs, bad, counts, r0
+    return r, err, rounds, inputs, bad, counts, r0, final
