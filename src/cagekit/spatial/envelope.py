@@ -22,8 +22,8 @@ in at x.
 
 The local solver is the planar polish's compiled SQP (:func:`cagekit.energy.local_sqp.max_linear`, through the
 models' ``link_gaps`` hooks) from the engine's configuration, which it may only improve; the result counts when it
-is collision-free (:data:`FREE_TOL`), its straight path from the engine's configuration is free at
-:data:`PATH_SAMPLES` points (a sampled check, not a proof: the planar polish's bound-based path test has no spatial
+is collision-free (:data:`FREE_TOL`), its straight path from the engine's configuration or from the open
+configuration (as the planar polish's) is free at :data:`PATH_SAMPLES` points (a sampled check, not a proof: the planar polish's bound-based path test has no spatial
 counterpart yet), and the multipliers at it solve the KKT system (the quadratic subproblem there moves by at most
 :data:`KKT_STEP`).  Where any of these fails the input has no defined force (``ok`` False).  It is a local polish:
 another contact basin the engine's closing moves missed is not searched for (the planar polish's coarse
@@ -90,6 +90,18 @@ def _multipliers(x, w, lo, theta, model, scene, ctx, masks, lam):
 
 
 @nb.njit(cache=True)
+def _path_free(a, b, y, model, scene, ctx) -> bool:
+    """The straight motion from a to b is free at PATH_SAMPLES - 1 interior points (y: a buffer)."""
+    for t in range(1, PATH_SAMPLES):
+        f = t / PATH_SAMPLES
+        for j in range(a.shape[0]):
+            y[j] = a[j] + f * (b[j] - a[j])
+        if not config_free(y, model, scene, ctx):
+            return False
+    return True
+
+
+@nb.njit(cache=True)
 def _envelope(A0, TH, E0, w, lo, model, scene, ctxs, step, masks, maxiter, energy, force, why):
     S, n = A0.shape
     lam = np.zeros(3 * n)
@@ -125,14 +137,8 @@ def _envelope(A0, TH, E0, w, lo, model, scene, ctxs, step, masks, maxiter, energ
             why[s] = 2
         elif v < v0 - 1e-13 * (1.0 + abs(v0)) or np.min(g) < -FREE_TOL:
             why[s] = 3
-        else:
-            for t in range(1, PATH_SAMPLES):
-                f = t / PATH_SAMPLES
-                for j in range(n):
-                    y[j] = x0[j] + f * (x[j] - x0[j])
-                if not config_free(y, model, scene, ctx):
-                    why[s] = 4
-                    break
+        elif not (_path_free(x0, x, y, model, scene, ctx) or _path_free(lo, x, y, model, scene, ctx)):
+            why[s] = 4
         if why[s] == 0 and _multipliers(x, w, lo, th, model, scene, ctx, masks, lam) > KKT_STEP:
             why[s] = 5
         if why[s] != 0:
@@ -170,7 +176,7 @@ def envelope_forces(finger, solid, pose, setpoints, *, sizes=None, maxiter: int 
     ok : (S,) bool
         The force is defined: the polish converged to an admissible KKT point (False also where U* is NaN).
         With ``return_reason``, instead (S,) int: 0 defined, 1 U* NaN, 2 the SQP did not converge, 3 its answer
-        overlaps the object or is worse than the engine's, 4 its path from the engine's configuration is not free,
+        overlaps the object or is worse than the engine's, 4 neither its path from the engine's configuration nor that from the open one is free,
         5 no KKT point there.
     """
     from cagekit.spatial.chain import ChainFinger

@@ -1,0 +1,113 @@
+"""Is the spatial refined radius's error estimate honest?  Per hand and cube, the refined M_avg's poses (the test
+workspace) of largest radius against uniform grids with the same exact forces (:mod:`cagekit.spatial.envelope`).
+
+With exact forces every radius is the radius of a subset of the continuous force set, so it is a lower bound of the
+continuous radius; a uniform grid's radius above ``r + err`` proves the estimate wrong.  Per pose the check passes
+when ``uniform <= r + err``; ``within_1pct`` when ``r >= 0.99 * uniform``.  The uniform grid's inputs per actuator
+depend on the summand's actuators (``--per-actuator``, default 1: 129, 2: 65, 3: 33, 4: 17, 5: 9), so that no
+summand has more than ~85,000 inputs.
+
+Prints and appends one JSON line per (hand, cube, pose); resumable (rows already in ``--out`` are skipped).
+
+Usage: python benchmarks/spatial_honesty.py [--hands spatial:model_qf ...] [--poses 2] [--tol 0.02]
+       [--out runs/spatial_honesty.jsonl]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import time
+from pathlib import Path
+
+os.environ.setdefault("NUMBA_NUM_THREADS", "1")
+
+import numpy as np  # noqa: E402
+
+from cagekit.spatial.engine import default_sizes  # noqa: E402
+from cagekit.spatial.field import Workspace, compute_spatial_field  # noqa: E402
+from cagekit.spatial.metric import DEFAULT_OBJECTS  # noqa: E402
+from cagekit.spatial.objects import parse_solid  # noqa: E402
+from cagekit.spatial.refine import refined_object  # noqa: E402
+from cagekit.spatial.refine_pose import PoseRefiner6, summands  # noqa: E402
+
+GRID = {1: 129, 2: 65, 3: 33, 4: 17, 5: 9}
+HANDS = ["spatial:model_qf", "spatial:model_q", "spatial:model_o", "spatial:model_of", "spatial:model_b",
+         "spatial:allegro"]
+
+
+def load(ref: str):
+    if ref.startswith("mjcf@"):
+        from cagekit.spatial.handschema import spatial_hand_from_dict
+        from cagekit.spatial.importers import import_model
+
+        head, path = ref.split(":", 1)
+        return spatial_hand_from_dict(import_model(path, "mjcf", unit=float(head.split("@")[1])), source=ref)
+    from cagekit.spatial.handfile import load_spatial_hand
+
+    return load_spatial_hand(ref)
+
+
+def uniform_radius(fld, p: int, hand, sizes) -> tuple[float, int]:
+    """The exact-force radius at flat pose p of the uniform grid (GRID inputs per actuator, by the summand's count)."""
+    n = max(len(sm.lo) for sm in summands(hand))
+    N = GRID.get(n, 5)
+    pr = PoseRefiner6(fld, p, 0.0, {"per_joint": N, "sizes": sizes, "facets": 8, "top": 2, "explore": 0,
+                                    "max_level": 10, "forces": "envelope"})
+    return float(pr.r[0]), N
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--hands", nargs="+", default=HANDS)
+    ap.add_argument("--objects", nargs="+", default=list(DEFAULT_OBJECTS))
+    ap.add_argument("--poses", type=int, default=2, help="poses of largest refined radius per hand and cube")
+    ap.add_argument("--tol", type=float, default=0.02)
+    ap.add_argument("--out", default="runs/spatial_honesty.jsonl")
+    a = ap.parse_args()
+    out = Path(a.out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    done = set()
+    if out.exists():
+        for line in out.read_text().splitlines():
+            d = json.loads(line)
+            done.add((d["hand"], d["object"]))
+    for ref in a.hands:
+        hand = load(ref)
+        if any(getattr(f, "coupling", None) is not None for f in hand.fingers):
+            print(json.dumps({"hand": ref, "skipped": "tendon-coupled fingers have no exact forces"}), flush=True)
+            continue
+        sizes = [default_sizes(f, 1500) for f in hand.fingers]
+        for spec in a.objects:
+            if (ref, spec) in done:
+                continue
+            solid = parse_solid(spec)
+            ws = Workspace.study(solid, n=(3, 3, 2), n_orient=2)
+            t = time.perf_counter()
+            res = refined_object(hand, solid, ws, tol=a.tol, per_joint=3, sizes=sizes)
+            t_ref = time.perf_counter() - t
+            fld = compute_spatial_field(hand, solid, ws, per_joint=3, tendon_inputs=3, sizes=sizes, independent=True)
+            rad = np.nan_to_num(res.radius, nan=0.0)
+            picks = [int(p) for p in np.argsort(-rad, kind="stable")[:a.poses] if rad[p] > 0]
+            rows = []
+            for p in picks:
+                t = time.perf_counter()
+                ru, N = uniform_radius(fld, p, hand, sizes)
+                r, e = float(res.radius[p]), float(res.radius_err[p])
+                rows.append({"hand": ref, "object": spec, "pose": p, "r": r, "err": e,
+                             "converged": bool(res.radius_err[p] <= a.tol * max(r, 1e-300)), "rounds": int(res.rounds[p]),
+                             "uniform_per_actuator": N, "uniform_r": ru, "honest": bool(ru <= r + e),
+                             "within_1pct": bool(r >= 0.99 * ru), "uniform_seconds": round(time.perf_counter() - t, 1),
+                             "refine_seconds_object": round(t_ref, 1), "tol": a.tol})
+            if not rows:
+                rows = [{"hand": ref, "object": spec, "pose": None, "note": "no pose of positive radius",
+                         "refine_seconds_object": round(t_ref, 1), "tol": a.tol}]
+            with out.open("a") as fh:
+                for row in rows:
+                    print(json.dumps(row), flush=True)
+                    fh.write(json.dumps(row) + "\n")
+
+
+if __name__ == "__main__":
+    main()
