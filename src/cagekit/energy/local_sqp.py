@@ -25,7 +25,7 @@ import numpy as np
 
 from cagekit.energy.hooks import link_gaps
 
-__all__ = ["active_sets", "gap_jacobian", "max_linear"]
+__all__ = ["active_sets", "gap_jacobian", "max_linear", "multipliers", "linearise"]
 
 _EPS_STEP = float(np.finfo(float).eps) ** 0.5
 
@@ -179,6 +179,43 @@ def _violation(g) -> float:
 
 
 @nb.njit(cache=True)
+def linearise(x, g, J, lo, theta, A, bvec):
+    """The subproblem's constraints A d >= bvec at ``x`` (3n rows: the gaps ``g`` with Jacobian ``J``, then the lower
+    and the upper bounds)."""
+    n = x.shape[0]
+    for i in range(n):
+        for j in range(n):
+            A[i, j] = J[i, j]
+        bvec[i] = -g[i]
+    for j in range(n):
+        for t in range(n):
+            A[n + j, t] = 0.0
+            A[2 * n + j, t] = 0.0
+        A[n + j, j] = 1.0
+        bvec[n + j] = lo[j] - x[j]
+        A[2 * n + j, j] = -1.0
+        bvec[2 * n + j] = x[j] - theta[j]
+
+
+@nb.njit(cache=True)
+def multipliers(x, w, lo, theta, model, scene, ctx, masks, lam) -> float:
+    """The KKT multipliers ``lam`` (3n,: gaps, lower, upper bounds) of the program at ``x``, from its subproblem there
+    with B = I; returns the subproblem's step (max norm), ~0 at a KKT point (inf when no active set solves it)."""
+    n = x.shape[0]
+    g = np.empty(n)
+    J = np.empty((n, n))
+    link_gaps(x, model, scene, ctx, g)
+    _jacobian(x, theta, g, model, scene, ctx, J, np.empty(n), np.empty(n))
+    A = np.zeros((3 * n, n))
+    bvec = np.empty(3 * n)
+    linearise(x, g, J, lo, theta, A, bvec)
+    d = np.empty(n)
+    if _qp(np.eye(n), w, A, bvec, d, lam, -1, masks) < 0:
+        return np.inf
+    return np.max(np.abs(d))
+
+
+@nb.njit(cache=True)
 def max_linear(x0, w, lo, theta, model, scene, ctx, maxiter, ftol, masks):
     """The local maximiser of ``w . alpha`` over the gaps and the box from ``x0`` (module docstring) for any model
     with a :func:`cagekit.energy.hooks.link_gaps` hook, ``masks`` the subproblem's active sets
@@ -205,18 +242,7 @@ def max_linear(x0, w, lo, theta, model, scene, ctx, maxiter, ftol, masks):
     link_gaps(x, model, scene, ctx, g)
     _jacobian(x, theta, g, model, scene, ctx, J, b, gb)
     for it in range(maxiter):
-        for i in range(n):
-            for j in range(n):
-                A[i, j] = J[i, j]
-            bvec[i] = -g[i]
-        for j in range(n):
-            for t in range(n):
-                A[n + j, t] = 0.0
-                A[2 * n + j, t] = 0.0
-            A[n + j, j] = 1.0
-            bvec[n + j] = lo[j] - x[j]
-            A[2 * n + j, j] = -1.0
-            bvec[2 * n + j] = x[j] - theta[j]
+        linearise(x, g, J, lo, theta, A, bvec)
         active = _qp(B, w, A, bvec, d, lam, active, masks)
         for rho in (0.5, 0.9, 0.99):
             if active >= 0:

@@ -23,8 +23,9 @@ in at x.
 The local solver is the planar polish's compiled SQP (:func:`cagekit.energy.local_sqp.max_linear`, through the
 models' ``link_gaps`` hooks) from the engine's configuration, which it may only improve; the result counts when it
 is collision-free (:data:`FREE_TOL`), its straight path from the engine's configuration or from the open
-configuration (as the planar polish's) is free at :data:`PATH_SAMPLES` points (a sampled check, not a proof: the planar polish's bound-based path test has no spatial
-counterpart yet), and the multipliers at it solve the KKT system (the quadratic subproblem there moves by at most
+configuration (as the planar polish's) is free at :data:`PATH_SAMPLES` points (a sampled check, not a proof: the
+planar polish's bound-based path test has no spatial counterpart yet), and the multipliers at it solve the KKT
+system (:func:`cagekit.energy.local_sqp.multipliers`: the quadratic subproblem there moves by at most
 :data:`KKT_STEP`).  Where any of these fails the input has no defined force (``ok`` False).  It is a local polish:
 another contact basin the engine's closing moves missed is not searched for (the planar polish's coarse
 component seeds are not ported).
@@ -36,7 +37,7 @@ import numba as nb
 import numpy as np
 
 from cagekit.energy.hooks import config_free, link_gaps
-from cagekit.energy.local_sqp import _qp, active_sets, max_linear
+from cagekit.energy.local_sqp import active_sets, max_linear, multipliers
 
 __all__ = ["envelope_forces", "POSE_STEP", "KKT_STEP"]
 
@@ -49,44 +50,6 @@ KKT_STEP = 1e-6
 FREE_TOL = 1e-9
 #: Points of the straight path from the engine's configuration checked collision-free.
 PATH_SAMPLES = 16
-
-
-@nb.njit(cache=True)
-def _multipliers(x, w, lo, theta, model, scene, ctx, masks, lam):
-    """The KKT multipliers ``lam`` (3n,) at ``x`` (the subproblem with B = I there); returns its step's max norm
-    (inf when no active set solves it)."""
-    n = x.shape[0]
-    m = 3 * n
-    g = np.empty(n)
-    link_gaps(x, model, scene, ctx, g)
-    J = np.empty((n, n))
-    b = np.empty(n)
-    gb = np.empty(n)
-    for j in range(n):
-        h = 1.4901161193847656e-08 * max(1.0, abs(x[j]))
-        if x[j] + h > theta[j]:
-            h = -h
-        for k in range(n):
-            b[k] = x[k]
-        b[j] += h
-        link_gaps(b, model, scene, ctx, gb)
-        for i in range(n):
-            J[i, j] = (gb[i] - g[i]) / h
-    A = np.zeros((m, n))
-    bvec = np.empty(m)
-    for i in range(n):
-        for j in range(n):
-            A[i, j] = J[i, j]
-        bvec[i] = -g[i]
-    for j in range(n):
-        A[n + j, j] = 1.0
-        bvec[n + j] = lo[j] - x[j]
-        A[2 * n + j, j] = -1.0
-        bvec[2 * n + j] = x[j] - theta[j]
-    d = np.empty(n)
-    if _qp(np.eye(n), w, A, bvec, d, lam, -1, masks) < 0:
-        return np.inf
-    return np.max(np.abs(d))
 
 
 @nb.njit(cache=True)
@@ -139,7 +102,7 @@ def _envelope(A0, TH, E0, w, lo, model, scene, ctxs, step, masks, maxiter, energ
             why[s] = 3
         elif not (_path_free(x0, x, y, model, scene, ctx) or _path_free(lo, x, y, model, scene, ctx)):
             why[s] = 4
-        if why[s] == 0 and _multipliers(x, w, lo, th, model, scene, ctx, masks, lam) > KKT_STEP:
+        if why[s] == 0 and multipliers(x, w, lo, th, model, scene, ctx, masks, lam) > KKT_STEP:
             why[s] = 5
         if why[s] != 0:
             continue
