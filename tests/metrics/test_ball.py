@@ -190,3 +190,19 @@ def test_hull_vertices_keep_the_hull():
     assert len(Vf) < 50 and np.all(Vf[:, 2] == 0)
     line = np.outer(np.linspace(-1, 1, 9), [1.0, 2.0, 3.0])
     assert_allclose(sorted(hull_vertices(line)[:, 0]), [-1.0, 1.0])
+
+
+def test_hull_vertices_of_a_structured_five_dimensional_force_set():
+    """A spatial Allegro finger's refined force set (993 distinct 6-D forces of rank 5, test pose 31 with the 0.8
+    cube; qhull's default merging ran for minutes and 4 GB on it): reduced by joggled qhull to its hull vertices,
+    which keep every support of the full set along 500 random directions to 1e-9 of its scale."""
+    from pathlib import Path
+
+    from cagekit.metrics.ball import hull_vertices
+
+    P = np.load(Path(__file__).parent / "data" / "allegro_force_set_5d.npz")["points"]
+    V = hull_vertices(P)
+    assert 50 <= len(V) < 0.5 * len(P)
+    n = np.random.default_rng(5).standard_normal((500, 6))
+    n /= np.linalg.norm(n, axis=1, keepdims=True)
+    np.testing.assert_allclose((V @ n.T).max(axis=0), (P @ n.T).max(axis=0), atol=1e-9 * np.abs(P).max())

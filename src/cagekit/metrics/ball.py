@@ -187,6 +187,10 @@ def hull_vertices(points) -> np.ndarray:
 
     A flat set is reduced in its own affine hull (rank k < d: the hull of its k-D coordinates; a
     collinear set keeps its two end points; a single point stays).  Non-finite rows are dropped.
+    In k >= 5 dimensions qhull runs with joggle (``QJ``, inputs perturbed by ~1e-11 of their scale): its
+    default merging of the structured force sets of spatial fingers ran for minutes and 4 GB on 993 points
+    (a 5-D Allegro force set; 0.01 s with joggle).  A vertex within the joggle of a facet may be dropped, which
+    moves a radius by at most that.
     """
     from scipy.spatial import ConvexHull, QhullError
 
@@ -208,7 +212,7 @@ def hull_vertices(points) -> np.ndarray:
     if k == 1:
         return P[[np.argmin(X[:, 0]), np.argmax(X[:, 0])]]
     try:
-        return P[ConvexHull(X).vertices]
+        return P[ConvexHull(X, qhull_options="QJ" if k >= 5 else None).vertices]
     except (QhullError, ValueError):
         return P
 
