@@ -31,22 +31,11 @@ from cagekit.spatial.metric import DEFAULT_OBJECTS  # noqa: E402
 from cagekit.spatial.objects import parse_solid  # noqa: E402
 from cagekit.spatial.refine import refined_object  # noqa: E402
 from cagekit.spatial.refine_pose import PoseRefiner6, summands  # noqa: E402
+from spatial_refined import load, rows_done  # noqa: E402  (this folder: run as python benchmarks/spatial_honesty.py)
 
 GRID = {1: 129, 2: 65, 3: 33, 4: 17, 5: 9}
 HANDS = ["spatial:model_qf", "spatial:model_q", "spatial:model_o", "spatial:model_of", "spatial:model_b",
          "spatial:allegro"]
-
-
-def load(ref: str):
-    if ref.startswith("mjcf@"):
-        from cagekit.spatial.handschema import spatial_hand_from_dict
-        from cagekit.spatial.importers import import_model
-
-        head, path = ref.split(":", 1)
-        return spatial_hand_from_dict(import_model(path, "mjcf", unit=float(head.split("@")[1])), source=ref)
-    from cagekit.spatial.handfile import load_spatial_hand
-
-    return load_spatial_hand(ref)
 
 
 def uniform_radius(fld, p: int, hand, sizes) -> tuple[float, int]:
@@ -67,12 +56,7 @@ def main() -> None:
     ap.add_argument("--out", default="runs/spatial_honesty.jsonl")
     a = ap.parse_args()
     out = Path(a.out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    done = set()
-    if out.exists():
-        for line in out.read_text().splitlines():
-            d = json.loads(line)
-            done.add((d["hand"], d["object"]))
+    done = rows_done(out, lambda d: (d["hand"], d["object"]))
     for ref in a.hands:
         hand = load(ref)
         if any(getattr(f, "coupling", None) is not None for f in hand.fingers):

@@ -40,6 +40,15 @@ def load(ref: str):
     return load_spatial_hand(ref)
 
 
+def rows_done(out: Path, key) -> set:
+    """The keys ``key(row)`` of the JSON lines already in ``out`` (a resumable benchmark's finished rows); creates
+    ``out``'s folder."""
+    out.parent.mkdir(parents=True, exist_ok=True)
+    if not out.exists():
+        return set()
+    return {key(json.loads(line)) for line in out.read_text().splitlines()}
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--hands", nargs="+", default=["allegro"])
@@ -52,12 +61,8 @@ def main() -> None:
     ap.add_argument("--out", default="runs/spatial_refined.jsonl")
     a = ap.parse_args()
     out = Path(a.out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    done = set()
-    if out.exists():
-        for line in out.read_text().splitlines():
-            d = json.loads(line)
-            done.add((d["hand"], d["object"], tuple(d["n"]), d["orient"], d["start_per_joint"], d["tol"], d["max_rounds"]))
+    done = rows_done(out, lambda d: (d["hand"], d["object"], tuple(d["n"]), d["orient"], d["start_per_joint"], d["tol"],
+                                     d["max_rounds"]))
     n = tuple(int(x) for x in a.n.split(","))
     for ref in a.hands:
         hand = load(ref)
