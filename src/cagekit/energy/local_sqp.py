@@ -20,6 +20,8 @@ and checks every answer for admissibility itself, as it did SLSQP's.
 
 from __future__ import annotations
 
+from functools import lru_cache
+
 import numba as nb
 import numpy as np
 
@@ -158,9 +160,11 @@ def _qp(B, w, A, bvec, d, lam, prev, masks) -> int:
     return -1
 
 
+@lru_cache(maxsize=None)
 def active_sets(n: int) -> np.ndarray:
     """The subproblem's candidate active sets for n joints (3n constraints: n gaps, n lower and n upper bounds),
-    as bit masks: at most n constraints, never both bounds of a joint, fewest first (the common answers)."""
+    as bit masks: at most n constraints, never both bounds of a joint, fewest first (the common answers).  Cached
+    per n: the callers share one (read-only) array."""
     out = []
     for mask in range(1 << 3 * n):
         k = bin(mask).count("1")

@@ -70,7 +70,7 @@ def polish_energy(finger, shape, poses, setpoints, energy, displaced, *, coarse:
     -------
     energy, displaced : arrays of the input shapes, each energy at most the engine's.
     """
-    from cagekit.energy.local_sqp import max_linear
+    from cagekit.energy.local_sqp import active_sets, max_linear
     from cagekit.energy.reference import _Problem
 
     if finger.coupling is not None:
@@ -82,7 +82,7 @@ def polish_energy(finger, shape, poses, setpoints, energy, displaced, *, coarse:
     poses = np.asarray(poses, dtype=float)
     probs = [None] * len(poses)
     cell = _coarse_cell(finger)
-    masks = _masks(n)
+    masks = active_sets(n)
     for i in range(len(setpoints)):
         th = np.asarray(setpoints[i], dtype=float)
         bounds = [(lo[j], th[j]) for j in range(n)]
@@ -237,17 +237,6 @@ def _component_seeds(finger, shape, pose, theta, starts, box=None) -> list[tuple
         if len(U) == 0 or np.abs(U - s).max(axis=1).min() >= SEED_GAP:
             out.append((s, float(s @ finger.weights)))
     return out
-
-
-_MASKS: dict = {}
-
-
-def _masks(n: int) -> np.ndarray:
-    from cagekit.energy.local_sqp import active_sets
-
-    if n not in _MASKS:
-        _MASKS[n] = active_sets(n)
-    return _MASKS[n]
 
 
 def _coarse_cell(finger) -> float:

@@ -21,7 +21,7 @@ import numpy as np
 from cagekit.constants import TOL_CONTACT
 from cagekit.energy.engine import batch_arrays, register_model, solve_batch
 from cagekit.spatial.chain import ChainFinger
-from cagekit.spatial.kernels import (capsule_gap_lb, frame_levels, frame_row, next_level, rotation_ctx,
+from cagekit.spatial.kernels import (GAP_CAP, capsule_gap_lb, frame_levels, frame_row, next_level, rotation_ctx,
                                      segment_to_body, store_frame)
 
 __all__ = ["JointChain", "joint_chain", "chain_points", "chain_frames", "joint_origins", "finger_energy",
@@ -207,10 +207,11 @@ def _out_of_reach(model, scene, ctx, G, sizes):
 
 @nb.njit(cache=True)
 def _link_gaps(alpha, model, scene, ctx, out):
-    """Per coordinate, the least gap of the links it places (level), at most 10: the ``link_gaps`` hook.  Exact
+    """Per coordinate, the least gap of the links it places (level), at most
+    :data:`~cagekit.spatial.kernels.GAP_CAP`: the ``link_gaps`` hook.  Exact
     within the solid's bounding sphere plus the link radius, a lower bound beyond (:func:`_link_gap`)."""
     for i in range(out.shape[0]):
-        out[i] = 10.0
+        out[i] = GAP_CAP
     F = _IDENT
     for j in range(model.types.shape[0]):
         J, B = _step(F, j, _q(model, j, alpha), model)

@@ -34,12 +34,13 @@ from cagekit.energy.hooks import model_record
 from cagekit.kinematics.tendon import unobstructed
 from cagekit.spatial.chainengine import default_sizes  # noqa: F401  (re-export: one sizing rule for every chain)
 from cagekit.spatial.chainengine import finger_energy as chain_energy
-from cagekit.spatial.kernels import (capsule_gap_lb, frame_levels, frame_row, next_level,  # noqa: F401
+from cagekit.spatial.kernels import (GAP_CAP, capsule_gap_lb, frame_levels, frame_row, next_level,  # noqa: F401
                                      point_segment_dist2, rotation_ctx, segment_solid_gap, segment_to_body,
                                      store_frame, to_body3)
 from cagekit.spatial.model import SpatialFinger
 
-__all__ = ["DHChain", "dh_chain", "finger_energy", "link_gaps", "tendon_energy", "tendon_rest", "default_sizes", "rotation_ctx",
+__all__ = ["DHChain", "dh_chain", "finger_energy", "link_gaps", "tendon_energy", "tendon_rest", "default_sizes",
+           "rotation_ctx",
            "chain_levers", "SPATIAL_TOL_P99", "SPATIAL_TOL_MAX"]
 
 #: Stated accuracy against :mod:`cagekit.spatial.reference` (fractions of the finger's U_max, 99th percentile
@@ -247,10 +248,6 @@ def _out_of_reach(model, scene, ctx, G, sizes):
     return math.sqrt(bx * bx + by * by + bz * bz) > reach + ctx[12]
 
 
-#: Gaps beyond this (normalised length) are reported as it: such links are far from any contact.
-GAP_CAP = 10.0
-
-
 @nb.njit(cache=True)
 def _exact_cap_gap(ax, ay, az, bx, by, bz, mirror, scene, ctx):
     qx, qy, qz = to_body3(ax, mirror * ay, az, ctx)
@@ -260,9 +257,9 @@ def _exact_cap_gap(ax, ay, az, bx, by, bz, mirror, scene, ctx):
 
 @nb.njit(cache=True)
 def link_gaps(alpha, model, scene, ctx, out):
-    """Per-joint signed gap of its link capsule (both parts) to the solid, at most :data:`GAP_CAP`; out (n,)
-    (:data:`GAP_CAP` where the joint has no colliding link).  The engine's ``link_gaps`` hook (the local solver's
-    constraints: a finite cap keeps its finite differences finite)."""
+    """Per-joint signed gap of its link capsule (both parts) to the solid, at most
+    :data:`~cagekit.spatial.kernels.GAP_CAP`; out (n,) (the cap where the joint has no colliding link).  The
+    engine's ``link_gaps`` hook (the local solver's constraints)."""
     F = _base12(model.base)
     for j in range(alpha.shape[0]):
         G, px, py, pz, d, a = _step12(F, j, alpha[j], model.types, model.dh)

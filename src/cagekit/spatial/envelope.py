@@ -48,7 +48,7 @@ POSE_STEP = 1e-6
 KKT_STEP = 1e-6
 #: Overlap tolerated at an accepted optimum (normalised length).
 FREE_TOL = 1e-9
-#: Points of the straight path from the engine's configuration checked collision-free.
+#: Points of a straight path (from the engine's or the open configuration) checked collision-free.
 PATH_SAMPLES = 16
 
 
@@ -139,8 +139,8 @@ def envelope_forces(finger, solid, pose, setpoints, *, sizes=None, maxiter: int 
     ok : (S,) bool
         The force is defined: the polish converged to an admissible KKT point (False also where U* is NaN).
         With ``return_reason``, instead (S,) int: 0 defined, 1 U* NaN, 2 the SQP did not converge, 3 its answer
-        overlaps the object or is worse than the engine's, 4 neither its path from the engine's configuration nor that from the open one is free,
-        5 no KKT point there.
+        overlaps the object or is worse than the engine's, 4 neither its path from the engine's configuration nor
+        that from the open one is free, 5 no KKT point there.
     """
     from cagekit.spatial.chain import ChainFinger
     from cagekit.spatial.chainengine import joint_chain
@@ -160,16 +160,8 @@ def envelope_forces(finger, solid, pose, setpoints, *, sizes=None, maxiter: int 
     energy, force, why = np.empty(S), np.empty((S, 6)), np.empty(S, dtype=np.int64)
     _envelope(np.ascontiguousarray(D[:, 0, :]), theta, np.ascontiguousarray(E[:, 0]),
               np.asarray(finger.weights, dtype=float), np.asarray(finger.lo, dtype=float), model, solid.params, ctxs,
-              POSE_STEP, _masks(n), int(maxiter), energy, force, why)
+              POSE_STEP, active_sets(n), int(maxiter), energy, force, why)
     if return_reason:
         return energy, force, why
     return energy, force, why == 0
 
-
-_MASKS: dict[int, np.ndarray] = {}
-
-
-def _masks(n: int) -> np.ndarray:
-    if n not in _MASKS:
-        _MASKS[n] = active_sets(n)
-    return _MASKS[n]

@@ -19,6 +19,10 @@ import math
 import numba as nb
 import numpy as np
 
+#: Link gaps beyond this (normalised length) are reported as it by the models' ``link_gaps`` hooks: such links are
+#: far from any contact, and a finite cap keeps the local solver's finite differences finite.
+GAP_CAP = 10.0
+
 BOX = 0
 SPHERE = 1
 

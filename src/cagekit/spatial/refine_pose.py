@@ -113,9 +113,11 @@ class PoseRefiner6:
         self.undefined = 0  # inputs in contact whose exact force is not defined (force 0; envelope_forces' ok)
         self.sets, self.parts = [], []  # per summand: its lattice, and each member's forces (S, 6)
         for sm in self.summands:
-            idx = np.array(list(itertools.product(range(pj), repeat=len(sm.lo))), dtype=np.int64).reshape(-1, len(sm.lo))
+            idx = np.array(list(itertools.product(range(pj), repeat=len(sm.lo))),
+                           dtype=np.int64).reshape(-1, len(sm.lo))
             theta0 = np.array(list(itertools.product(*[np.linspace(a, b, pj) for a, b in zip(sm.lo, sm.hi)])))
-            # each member's uniform input of the field (its C-order product grid of pj per actuator), or its exact forces
+            # each member's uniform input of the field (its C-order product grid of pj per actuator), or its exact
+            # forces
             parts = [self.forces(k, th) if self.exact_finger[k] else
                      grads[k][np.ravel_multi_index(tuple(idx[:, m].T), (pj,) * len(m)), p]
                      for k, m, th in zip(sm.fingers, sm.maps, sm.split(theta0))]
