@@ -7,7 +7,7 @@ fixed one (:meth:`~cagekit.spatial.field.Workspace.study`) at ``--n`` positions 
 engine sizes are the ``fast`` preset's (budget 6000).
 
 Usage: python benchmarks/spatial_refined.py --hands allegro mjcf@0.1:../shared/hands/wonik_allegro/right_hand.xml
-       [--n 3,3,2] [--orient 2] [--per-joint 3] [--tol 0.02] [--rounds 16] [--out runs/spatial_refined.jsonl]
+       [--n 3,3,2] [--orient 2] [--per-joint 3] [--tol 0.02] [--rounds 32] [--out runs/spatial_refined.jsonl]
 """
 
 from __future__ import annotations
@@ -24,7 +24,7 @@ from cagekit.spatial.engine import default_sizes  # noqa: E402
 from cagekit.spatial.field import Workspace  # noqa: E402
 from cagekit.spatial.metric import DEFAULT_OBJECTS  # noqa: E402
 from cagekit.spatial.objects import parse_solid  # noqa: E402
-from cagekit.spatial.refine import refined_object  # noqa: E402
+from cagekit.spatial.refine import MAX_ROUNDS, refined_object  # noqa: E402
 
 
 def load(ref: str):
@@ -57,7 +57,7 @@ def main() -> None:
     ap.add_argument("--orient", type=int, default=2)
     ap.add_argument("--per-joint", type=int, default=3)
     ap.add_argument("--tol", type=float, default=0.02)
-    ap.add_argument("--rounds", type=int, default=16)
+    ap.add_argument("--rounds", type=int, default=MAX_ROUNDS)
     ap.add_argument("--out", default="runs/spatial_refined.jsonl")
     a = ap.parse_args()
     out = Path(a.out)

@@ -75,6 +75,46 @@ def test_exact_force_refinement_restarts_until_the_starts_agree(qf):
     assert fine <= r + e and r >= 0.99 * fine, (r, e, fine)
 
 
+def test_an_unconverged_run_keeps_its_upper_end_after_a_restart(qf, monkeypatch):
+    """The restarts' estimate (module docstring, "Restarts"): a first run left unconverged at 1.0 +- 0.2 (still rising
+    at the round cap) and a restart that converges lower, at 0.9 +- 0.001, in another basin: the union's radius is
+    1.0, and its estimate keeps the first run's upper end 1.2 (err 0.2, unconverged), not the restart's 0.001."""
+    import cagekit.spatial.refine as refine
+
+    hand, solid, ws, sizes = qf
+    cube = np.array(list(np.ndindex(*(2,) * 6)), dtype=float) * 2.0 - 1.0  # inradius 1 about the origin
+    zero = np.zeros((1, 6))
+    runs = {3: (1.0, 0.2, True), 5: (0.9, 0.001, False)}
+
+    def fake(r0, opts, *, live, P, **_):
+        r, e, bad = runs[opts["per_joint"]]
+        arr = np.full(P, np.nan)
+        arr[live] = r
+        err = np.full(P, np.nan)
+        err[live] = e
+        final = {p: [r * cube, zero, zero, zero] for p in live}
+        counts = {"evaluated": 0, "checked": 0, "jumps": 0, "undefined": 0}
+        return (arr, err, np.ones(P, dtype=np.int64), np.ones((P, 4), dtype=np.int64), np.full(P, bad), counts,
+                r0.copy(), final)
+
+    monkeypatch.setattr(refine, "_refine_all", fake)
+    res = refine.refined_object(hand, solid, ws, tol=0.02, per_joint=3, sizes=sizes)
+    assert res.radius[0] == pytest.approx(1.0, rel=1e-9)
+    assert res.radius_err[0] == pytest.approx(0.2, rel=1e-9)
+    assert not res.converged and res.n_unconverged == 1
+
+
+def test_the_estimate_is_the_total_rise_of_the_window():
+    """A radius climbing in small steps: the estimate is GROWTH x its rise over the last WINDOW rounds (0.03 for
+    three steps of 0.01), not the largest single step; inf before the window is full."""
+    from cagekit.spatial.refine import WINDOW, _rise
+
+    assert WINDOW == 3
+    assert _rise([0.9, 1.0, 1.01, 1.02, 1.03], 3) == pytest.approx(0.03)
+    assert _rise([1.0, 1.0, 1.05, 1.05], 3) == pytest.approx(0.05)
+    assert _rise([1.0, 1.01, 1.02], 3) == float("inf")
+
+
 def test_refined_radius_against_brute_force_grid(qf):
     """Stencil forces with the step check (``forces="stencil"``): from 3 inputs per actuator (9, 9, 27, 27 inputs per
     finger at round 0) the refinement finds at least what a uniform grid of 17 per actuator (289, 289, 4913, 4913

@@ -200,7 +200,7 @@ def check_spatial_memory(hand, cfg: dict, sizes=None, *, preset: str = "standard
 
 def hand_m_avg(hand, objects=DEFAULT_OBJECTS, *, preset: str = "standard", h: float = 0.025, progress=None,
                workspace: str = "fixed", tol: float | None = None, start_per_joint: int = 3,
-               max_rounds: int = 16, **overrides) -> HandResult:
+               max_rounds: int | None = None, **overrides) -> HandResult:
     """M_avg of one spatial hand over the workspace and the objects (module docstring).
 
     Parameters
@@ -220,7 +220,7 @@ def hand_m_avg(hand, objects=DEFAULT_OBJECTS, *, preset: str = "standard", h: fl
     tol : float, optional
         Refine the inputs per pose until each radius is within this relative tolerance and report
         ``M_avg_err`` (:func:`cagekit.spatial.refine.refined_object`, from ``start_per_joint`` inputs per actuator,
-        at most ``max_rounds`` rounds; the preset's ``per_joint`` and ``tendon_inputs`` are then not used).
+        at most ``max_rounds`` rounds per start, default :data:`cagekit.spatial.refine.MAX_ROUNDS`; the preset's ``per_joint`` and ``tendon_inputs`` are then not used).
         Default None: the preset's uniform inputs.
     **overrides
         Replace entries of the preset (``n``, ``n_orient``, ``per_joint``, ``tendon_inputs``, ``budget``).
@@ -253,6 +253,10 @@ def hand_m_avg(hand, objects=DEFAULT_OBJECTS, *, preset: str = "standard", h: fl
         cfg.update(per_joint=int(start_per_joint), tendon_inputs=int(start_per_joint))
     t0 = time.perf_counter()
     res = []
+    if tol is not None and max_rounds is None:
+        from cagekit.spatial.refine import MAX_ROUNDS
+
+        max_rounds = MAX_ROUNDS
     sizes = [default_sizes(f, cfg["budget"]) for f in hand.fingers]
     check_spatial_memory(hand, cfg, sizes, preset=preset)
     for spec in objects:

@@ -19,10 +19,15 @@ as the planar :mod:`cagekit.metrics.adaptive` does for the plain radius:
    forces at the pose (below), or with ``forces="stencil"`` central differences on the pose's 13-point stencil
    (:func:`~cagekit.spatial.field.stencil_poses`, :func:`~cagekit.energy.gradients.gradient6`), exactly as a whole
    field of them would.
-3. The error estimate and the stopping rule are the planar ones (:mod:`cagekit.metrics.adaptive`): after round
-   k >= ``min_rounds``, err = GROWTH x max(c_k, c_pool x r_k), c_k the largest change of the pose's radius
-   over the last WINDOW rounds, c_pool the largest relative change of the sum of the radii of the poses still
-   refined; a pose stops when err <= tol x max(r, floor x mean_0).  M_avg_err = sum of the poses' errors / Q.
+3. The error estimate and the stopping rule (**the estimate**): after round k >= ``min_rounds``,
+   err = GROWTH x max(c_k, c_pool x r_k), c_k the pose's radius's total rise over the last WINDOW rounds, c_pool
+   the summed relative changes over those rounds of the sum of the radii of the poses still refined; a pose
+   stops when err <= tol x max(r, floor x mean_0), or after ``max_rounds`` (unconverged).
+   M_avg_err = sum of the poses' errors / Q.  The planar rule (:mod:`cagekit.metrics.adaptive`) takes the
+   largest single change instead of the total; on 4-joint fingers the lattice search climbs a ridge in many
+   small steps (an Allegro pose, 0.3 cube, test pose 26: +0.001 to +0.04 per round over 25 rounds, from 1.00 to
+   1.38), where the largest single change of 3 rounds stopped it 5% low, and 16 rounds (the cap until session
+   15) did not reach the top.
 
 **Exact forces (the default, ``forces="envelope"``).**  Each input's force is -grad U* at the pose itself, from the
 contact multipliers of the engine's configuration polished to the continuous optimum (the envelope theorem,
@@ -36,10 +41,11 @@ engine's contact basins (a local polish; :mod:`cagekit.spatial.envelope`).  An i
 **Restarts.**  The local search climbs the branches its start grid touches: on model_qf (0.3 cube, test pose 14)
 refinements from 3 and from 5 inputs per actuator stopped as "converged" at 0.163 and 0.231, the 3-start missing a
 branch of finger 2 that pushes along -z (the uniform 33-per-actuator grid: 0.2415; tests/spatial/test_refine.py).
-So with exact forces the refinement runs ``restarts`` more times (default 1) from the nested finer start grids
-(2 per_joint - 1 per actuator: 3, then 5, then 9), keeps each pose's largest radius, and its error estimate is the
-largest of the runs' window estimates and the runs' disagreement; a pose whose runs disagree by more than ``tol``
-is unconverged.  This detects a missed branch only when a finer start finds it.  Measured on the dissertation's
+So with exact forces the refinement runs ``restarts`` more times (default 2) from the nested finer start grids
+(2 per_joint - 1 per actuator: 3, then 5, then 9), keeps the radius of the union of the runs' inputs, and its error
+estimate is the largest of: the last run's window estimate, what the last run added to the union, and the highest
+upper end r + err any run reached less the union's radius (a run left unconverged still rising keeps its estimate
+after a later run converges lower, in another basin); a pose whose estimate is above ``tol`` is unconverged.  This detects a missed branch only when a finer start finds it.  Measured on the dissertation's
 Allegro with the 0.8 cube (test pose 31): refined 0.2311 +- 0.0002, converged, in 20 s; uniform grids with exact
 forces 0.160 (5 per joint), 0.203 (9), 0.2320 (17: 83,521 inputs per finger, 166 s). The refined radius is within
 0.4% of the 17-grid's, which lies 0.0009 above it: 4.5 times the estimate, within the tolerance of 2%.
@@ -76,15 +82,22 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from cagekit.metrics.adaptive import _changes
 from cagekit.spatial.refine_pose import FACETS, STEP_REL, PoseRefiner6, resolved, summands
 
 __all__ = ["RefinedObject", "refined_object", "PoseRefiner6", "resolved", "FACETS", "GROWTH", "WINDOW",
            "STEP_REL"]
 
-#: The estimate: GROWTH x the largest change of the last WINDOW rounds (module docstring).
+#: The estimate: GROWTH x the radius's rise over the last WINDOW rounds (module docstring, "The estimate").
 GROWTH = 2.0
 WINDOW = 3
+#: Rounds per start before a pose is left unconverged (module docstring, "The estimate").
+MAX_ROUNDS = 32
+
+
+def _rise(h, window: int) -> float:
+    """The radius's total change, either way, over the last ``window`` rounds (inf before the window is full)."""
+    d = np.abs(np.diff(np.asarray(h, dtype=float)[-(window + 1):]))
+    return float(d.sum()) if len(d) == window else float("inf")
 
 
 @dataclass(frozen=True, eq=False)
@@ -153,7 +166,7 @@ class RefinedObject:
 
 
 def refined_object(hand, solid, workspace, *, tol: float = 0.02, per_joint: int = 3, h: float = 0.025, sizes=None,
-                   max_rounds: int = 16, min_rounds: int = WINDOW, floor: float = 0.1, facets: int = FACETS,
+                   max_rounds: int = MAX_ROUNDS, min_rounds: int = WINDOW, floor: float = 0.1, facets: int = FACETS,
                    top: int = 2, explore: int = 8, max_level: int = 10, check: bool = True,
                    forces: str = "envelope", restarts: int | None = None, progress=None,
                    keep_refiners: list | None = None) -> RefinedObject:
@@ -215,20 +228,22 @@ def refined_object(hand, solid, workspace, *, tol: float = 0.02, per_joint: int 
     run = dict(tol=tol, live=live, fld=fld, P=P, mean0=mean0, max_rounds=max_rounds, min_rounds=min_rounds,
                floor=floor, hand=hand, progress=progress, keep_refiners=keep_refiners)
     r, err, rounds, inputs, bad, counts, r0, union = _refine_all(r0, opts, **run)
+    upper = r + err  # the largest radius any run's estimate allows (module docstring, "Restarts")
     pj, again = int(per_joint), list(live)
     for _ in range(int(restarts)):  # the nested start grids (module docstring, "Restarts")
         if not again:
             break
         pj = 2 * pj - 1
-        _, err2, rounds2, inputs2, bad2, counts2, _, sets2 = _refine_all(r0, dict(opts, per_joint=pj),
-                                                                         **dict(run, live=again))
+        r2, err2, rounds2, inputs2, bad2, counts2, _, sets2 = _refine_all(r0, dict(opts, per_joint=pj),
+                                                                          **dict(run, live=again))
         still = []
         for p in again:  # the union of the runs' inputs, and what this run added to it
             union[p] = [np.vstack([a, b]) for a, b in zip(union[p], sets2[p])]
             ru = max(float(minkowski_radius(union[p], batch=int(facets))), float(r[p]))
             gap = ru - float(r[p])
-            r[p], err[p] = ru, max(float(err2[p]), gap)
-            bad[p] = bool(bad2[p]) or gap > tol * max(ru, floor * mean0)
+            upper[p] = max(float(upper[p]), float(r2[p] + err2[p]))
+            r[p], err[p] = ru, max(float(err2[p]), gap, float(upper[p]) - ru)
+            bad[p] = bool(bad2[p]) or err[p] > tol * max(ru, floor * mean0)
             if gap > tol * max(ru, floor * mean0):
                 still.append(p)
         again = still
@@ -270,11 +285,11 @@ def _refine_all(r0, opts, *, tol, live, fld, P, mean0, max_rounds, min_rounds, f
             prs[p].refine()
         after = sum(prs[p].r[-1] for p in todo)
         rates.append(abs(after - before) / after if after > 0 else 0.0)
-        pooled = max(rates[-WINDOW:]) if len(rates) >= min_rounds else np.inf
+        pooled = sum(rates[-WINDOW:]) if len(rates) >= max(min_rounds, WINDOW) else np.inf
         still = []
         for p in todo:
             pr = prs[p]
-            e = GROWTH * max(_changes(pr.r, WINDOW) if len(pr.r) > min_rounds else np.inf, pooled * pr.r[-1])
+            e = GROWTH * max(_rise(pr.r, WINDOW) if len(pr.r) > min_rounds else np.inf, pooled * pr.r[-1])
             r[p], err[p], rounds[p] = pr.r[-1], e, k
             inputs[p] = [len(s) for s in pr.sets]
             if e <= tol * max(pr.r[-1], floor * mean0) and not pr.incomplete:
