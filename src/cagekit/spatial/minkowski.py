@@ -34,7 +34,7 @@ def _rank(X: np.ndarray) -> int:
 
 
 def minkowski_radius(sets, *, tol_rel: float = TOL_BALL * 1e3, maxit: int = 500, batch: int = 8,
-                     return_normals: bool = False):
+                     return_normals: bool = False, reduced: bool = False):
     """Radius of the largest origin-centred ball inside conv(S_1 + ... + S_m) (module docstring).
 
     Parameters
@@ -50,16 +50,19 @@ def minkowski_radius(sets, *, tol_rel: float = TOL_BALL * 1e3, maxit: int = 500,
         Also return the unit outward normals (k, d) of the final inner hull's ``batch`` facets nearest
         the origin (the directions that bound the radius; for a flat sum, the normals of its affine
         hull; none for an empty or all-zero sum).
+    reduced : bool
+        The sets are already their hulls' vertices (:func:`~cagekit.metrics.ball.hull_vertices`), as a caller
+        that keeps them between calls has them: not reduced again.
 
     Returns
     -------
     float, or (float, (k, d) float) with ``return_normals``
     """
-    r, normals = _minkowski_radius(sets, tol_rel, maxit, batch)
+    r, normals = _minkowski_radius(sets, tol_rel, maxit, batch, reduced)
     return (r, normals) if return_normals else r
 
 
-def _minkowski_radius(sets, tol_rel, maxit, batch):
+def _minkowski_radius(sets, tol_rel, maxit, batch, reduced=False):
     from scipy.spatial import ConvexHull, QhullError
 
     S = [np.asarray(s, dtype=float) for s in sets]
@@ -67,7 +70,8 @@ def _minkowski_radius(sets, tol_rel, maxit, batch):
     if not S or any(len(s) == 0 for s in S):
         return 0.0, np.zeros((0, 0))
     d = S[0].shape[1]
-    S = [hull_vertices(s) for s in S]
+    if not reduced:
+        S = [hull_vertices(s) for s in S]
     scale = float(sum(np.linalg.norm(s, axis=1).max() for s in S))
     if scale == 0.0:
         return 0.0, np.zeros((0, d))

@@ -125,6 +125,8 @@ class PoseRefiner6:
             self.sets.append(FingerSet(sm.lo, sm.hi, pj, theta0, np.sum(parts, axis=0),
                                        np.zeros((len(theta0), 1, 1))))  # no joint points: no caging radius
             self.sets[-1].exact[:] = self._exact(sm)
+        self._hulls: list = [None] * len(self.sets)  # per summand: (rows covered, their hull vertices)
+        self._memo = None  # (rows per summand, (radius, normals)) of the last radius
         self.r = [float(r0) if not any(self.exact_finger) else float(self.radius())]
         self.checked = 0  # inputs step-checked (step_check)
         self.jumps = 0  # of those, found not resolved by the stencil (force set to 0)
@@ -157,10 +159,22 @@ class PoseRefiner6:
         return gradient6(E[:, None, :], self.defined, self.field.h)[:, 0, :]
 
     def radius(self, normals: bool = False):
+        """The radius of the summands' current forces (and the nearest facets' normals).  Sets only grow between
+        step checks, so each summand's hull is kept and updated with the new rows only (conv(A u B) = conv(vert A u
+        B)), and a radius of unchanged sets is not recomputed: a round asks for it up to three times."""
+        from cagekit.metrics.ball import hull_vertices
         from cagekit.spatial.minkowski import minkowski_radius
 
-        return minkowski_radius([s.forces for s in self.sets], batch=int(self.opts["facets"]),
-                                return_normals=normals)
+        key = tuple(len(S.forces) for S in self.sets)
+        if self._memo is None or self._memo[0] != key:
+            for k, S in enumerate(self.sets):
+                n, hv = self._hulls[k] if self._hulls[k] is not None else (0, S.forces[:0])
+                if n != len(S.forces):
+                    self._hulls[k] = (len(S.forces), hull_vertices(np.vstack([hv, S.forces[n:]])))
+            self._memo = (key, minkowski_radius([h for _, h in self._hulls], batch=int(self.opts["facets"]),
+                                                return_normals=True, reduced=True))
+        r, nv = self._memo[1]
+        return (r, nv) if normals else r
 
     def _explore(self, k: int) -> dict:
         m = int(self.opts.get("explore", 0))
@@ -231,6 +245,7 @@ class PoseRefiner6:
             ok &= good
         S.forces[idx] = np.sum([part[idx] for part in self.parts[k]], axis=0)
         S.exact[idx] = True
+        self._hulls[k], self._memo = None, None  # forces changed in place: the kept hull no longer holds
         self.jumps += int(np.sum(~ok))
         self.checked += len(idx)
         return ok
