@@ -142,6 +142,26 @@ def test_stencil_forces_are_the_fields(qf):
         np.testing.assert_array_equal(pr.forces(k, fld.finger_inputs[k]), fld.finger_gradients[k][:, 0])
 
 
+def test_kept_hulls_give_the_radius_of_the_whole_sets(qf):
+    """The refiner keeps each summand's hull between rounds and updates it with the new rows only: after rounds of
+    refinement its radius and nearest normals are those of the whole force sets (to 1e-9; qhull's joggle moves
+    vertices by ~1e-11 of the scale), and a step check (forces changed in place) drops the kept hulls."""
+    from cagekit.spatial.minkowski import minkowski_radius
+
+    hand, solid, ws, sizes = qf
+    fld = compute_spatial_field(hand, solid, ws, per_joint=3, tendon_inputs=3, sizes=sizes, independent=True)
+    pr = PoseRefiner6(fld, 0, 0.0, {"per_joint": 3, "sizes": sizes, "facets": 8, "top": 2, "explore": 8,
+                                    "max_level": 10, "forces": "envelope"})
+    for _ in range(4):
+        pr.refine()
+    r, n = pr.radius(normals=True)
+    r_whole, n_whole = minkowski_radius([S.forces for S in pr.sets], batch=8, return_normals=True)
+    assert r > 0.1 and abs(r - r_whole) <= 1e-9 * max(1.0, r_whole)
+    assert n.shape == n_whole.shape
+    pr.step_check(0, np.arange(min(3, len(pr.sets[0].forces))))
+    assert pr._hulls[0] is None and pr._memo is None
+
+
 def test_step_rule():
     """A smooth force or a kink within h / 8 passes; a jump within h / 2 (twice the difference) or beyond it (none
     at h / 2) fails; NaN fails."""
