@@ -45,7 +45,13 @@ So with exact forces the refinement runs ``restarts`` more times (default 2) fro
 (2 per_joint - 1 per actuator: 3, then 5, then 9), keeps the radius of the union of the runs' inputs, and its error
 estimate is the largest of: the last run's window estimate, what the last run added to the union, and the highest
 upper end r + err any run reached less the union's radius (a run left unconverged still rising keeps its estimate
-after a later run converges lower, in another basin); a pose whose estimate is above ``tol`` is unconverged.  This detects a missed branch only when a finer start finds it.  Measured on the dissertation's
+after a later run converges lower, in another basin); a pose whose estimate is above ``tol`` is unconverged.  This
+detects a missed branch only when a finer start finds it.  Every restart runs at every live pose: until session 15
+a pose restarted again only where the last restart had raised its radius by more than ``tol``, so an Allegro pose
+(0.8 cube, test pose 30) whose 5-start found nothing new (0.152, as the 3-start) never got the 9-start, which
+reaches 0.483 where the 17-grid gives 0.398 (the thumb's push along -z lies at joint 2's lower limit, in a window
+0.5-0.8 of a 17-grid cell wide in two other joints; neither the lattice search nor the Sobol' points reach it
+from the coarser starts).  Measured on the dissertation's
 Allegro with the 0.8 cube (test pose 31): refined 0.2311 +- 0.0002, converged, in 20 s; uniform grids with exact
 forces 0.160 (5 per joint), 0.203 (9), 0.2320 (17: 83,521 inputs per finger, 166 s). The refined radius is within
 0.4% of the 17-grid's, which lies 0.0009 above it: 4.5 times the estimate, within the tolerance of 2%.
@@ -192,7 +198,7 @@ def refined_object(hand, solid, workspace, *, tol: float = 0.02, per_joint: int 
         differences with the step check (``check``; tendon-coupled fingers always).
     restarts : int, optional
         At most this many further refinements from the nested finer start grids 2 per_joint - 1, ... (module
-        docstring, "Restarts"); default 2 with exact forces on every finger, else 0.
+        docstring, "Restarts"), each at every live pose; default 2 with exact forces on every finger, else 0.
     progress : callable(done, total), optional
     keep_refiners : list, optional
         Each refined pose's :class:`PoseRefiner6` is appended to it (for checks).
@@ -229,24 +235,19 @@ def refined_object(hand, solid, workspace, *, tol: float = 0.02, per_joint: int 
                floor=floor, hand=hand, progress=progress, keep_refiners=keep_refiners)
     r, err, rounds, inputs, bad, counts, r0, union = _refine_all(r0, opts, **run)
     upper = r + err  # the largest radius any run's estimate allows (module docstring, "Restarts")
-    pj, again = int(per_joint), list(live)
-    for _ in range(int(restarts)):  # the nested start grids (module docstring, "Restarts")
-        if not again:
+    pj = int(per_joint)
+    for _ in range(int(restarts)):  # the nested start grids, at every live pose (module docstring, "Restarts")
+        if not live:
             break
         pj = 2 * pj - 1
-        r2, err2, rounds2, inputs2, bad2, counts2, _, sets2 = _refine_all(r0, dict(opts, per_joint=pj),
-                                                                          **dict(run, live=again))
-        still = []
-        for p in again:  # the union of the runs' inputs, and what this run added to it
+        r2, err2, rounds2, inputs2, bad2, counts2, _, sets2 = _refine_all(r0, dict(opts, per_joint=pj), **run)
+        for p in live:  # the union of the runs' inputs, and what this run added to it
             union[p] = [np.vstack([a, b]) for a, b in zip(union[p], sets2[p])]
             ru = max(float(minkowski_radius(union[p], batch=int(facets))), float(r[p]))
             gap = ru - float(r[p])
             upper[p] = max(float(upper[p]), float(r2[p] + err2[p]))
             r[p], err[p] = ru, max(float(err2[p]), gap, float(upper[p]) - ru)
             bad[p] = bool(bad2[p]) or err[p] > tol * max(ru, floor * mean0)
-            if gap > tol * max(ru, floor * mean0):
-                still.append(p)
-        again = still
         rounds = rounds + rounds2
         inputs = inputs + inputs2
         counts = {key: counts[key] + counts2[key] for key in counts}
