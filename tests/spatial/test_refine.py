@@ -77,14 +77,14 @@ def test_exact_force_refinement_restarts_until_the_starts_agree(qf):
 
 def test_an_unconverged_run_keeps_its_upper_end_after_a_restart(qf, monkeypatch):
     """The restarts' estimate (module docstring, "Restarts"): a first run left unconverged at 1.0 +- 0.2 (still rising
-    at the round cap) and a restart that converges lower, at 0.9 +- 0.001, in another basin: the union's radius is
+    at the round cap) and restarts that converge lower, at 0.9 +- 0.001, in another basin: the union's radius is
     1.0, and its estimate keeps the first run's upper end 1.2 (err 0.2, unconverged), not the restart's 0.001."""
     import cagekit.spatial.refine as refine
 
     hand, solid, ws, sizes = qf
     cube = np.array(list(np.ndindex(*(2,) * 6)), dtype=float) * 2.0 - 1.0  # inradius 1 about the origin
     zero = np.zeros((1, 6))
-    runs = {3: (1.0, 0.2, True), 5: (0.9, 0.001, False)}
+    runs = {3: (1.0, 0.2, True), 5: (0.9, 0.001, False), 9: (0.9, 0.001, False)}
 
     def fake(r0, opts, *, live, P, **_):
         r, e, bad = runs[opts["per_joint"]]
