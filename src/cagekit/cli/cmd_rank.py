@@ -55,12 +55,12 @@ def register(subparsers) -> None:
                         "48 min at fast; test: seconds)")
     s.add_argument("--tol", type=float, default=None, metavar="TOL",
                    help="refine each finger's inputs per pose until each radius is within the relative tolerance "
-                        "TOL (e.g. 0.02) and report M_avg_err and ties (cagekit.spatial.refine: round 0 from 3 inputs "
-                        "per actuator on the preset's workspace, at most 16 rounds; the deciding inputs' forces are "
-                        "step-checked). Expensive: 5-8 s per workspace pose for the Allegro (4 x 4 joints); the whole "
-                        "library at --preset test (36 poses per cube) took 18 min on two cores. On 4-joint fingers (the "
-                        "Allegro) the error estimate is not honest: brute-force grids found up to 13%% more at a "
-                        "checked pose (docs/design.md). Default: off, the preset's uniform inputs")
+                        "TOL (e.g. 0.02) and report M_avg_err and ties (cagekit.spatial.refine: exact contact forces at "
+                        "each pose, runs from 3, 5 and 9 inputs per actuator on the preset's workspace, at most 32 "
+                        "rounds each; tendon-coupled fingers: stencil forces, step-checked, one run). Expensive: the "
+                        "Allegro (4 x 4 joints) took 19 min at --preset test (36 poses per cube) on one core. Checked "
+                        "against uniform grids with the same forces at the two poses of largest radius per hand and "
+                        "cube (docs/design.md). Default: off, the preset's uniform inputs")
     s.add_argument("--json", action="store_true", help="print one JSON object: {elapsed_s, preset, hands: [{name, actuators, "
                    "M_avg}, ...]}, the hands sorted by M_avg (highest first)")
     s.add_argument("--detail", action="store_true", help="with --json: per-hand times, pose counts and settings")
