@@ -5,9 +5,9 @@
 The sets: every finger's exact forces (:func:`cagekit.spatial.envelope.envelope_forces`) of a uniform grid of
 ``--per-joint`` inputs per actuator at one pose, added in a seeded random order in chunks of ``--chunk`` rows per
 finger, as a refinement's rounds add them; each step's radius is asked for ``--calls`` times (3: a round's
-normals at its start, the check's, the round's radius), which the kept version answers once.  Prints one JSON line: seconds of each, their ratio, and the largest
-difference of the two radii over the steps (both are radii of the same sets; qhull's joggle may keep or drop a vertex
-within ~1e-11 of the scale).
+normals at its start, the check's, the round's radius), which the kept version answers once.  Prints one JSON
+line: seconds of each, their ratio, and the largest difference of the two radii over the steps (both are radii
+of the same sets; qhull's joggle may keep or drop a vertex within ~1e-11 of the scale).
 
 Usage: python benchmarks/bench_kept_hulls.py [--hand spatial:allegro] [--cube 0.3] [--pose 26] [--per-joint 7]
        [--chunk 150] [--calls 3]

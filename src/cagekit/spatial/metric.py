@@ -220,7 +220,8 @@ def hand_m_avg(hand, objects=DEFAULT_OBJECTS, *, preset: str = "standard", h: fl
     tol : float, optional
         Refine the inputs per pose until each radius is within this relative tolerance and report
         ``M_avg_err`` (:func:`cagekit.spatial.refine.refined_object`, from ``start_per_joint`` inputs per actuator,
-        at most ``max_rounds`` rounds per start, default :data:`cagekit.spatial.refine.MAX_ROUNDS`; the preset's ``per_joint`` and ``tendon_inputs`` are then not used).
+        at most ``max_rounds`` rounds per start, default :data:`cagekit.spatial.refine.MAX_ROUNDS`; the preset's
+        ``per_joint`` and ``tendon_inputs`` are then not used).
         Default None: the preset's uniform inputs.
     **overrides
         Replace entries of the preset (``n``, ``n_orient``, ``per_joint``, ``tendon_inputs``, ``budget``).
