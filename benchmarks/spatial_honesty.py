@@ -41,13 +41,16 @@ HANDS = ["spatial:model_qf", "spatial:model_q", "spatial:model_o", "spatial:mode
          "spatial:allegro"]
 
 
-def uniform_radius(fld, p: int, hand, sizes) -> tuple[float, int]:
-    """The exact-force radius at flat pose p of the uniform grid (GRID inputs per actuator, by the summand's count)."""
-    n = max(len(sm.lo) for sm in summands(hand))
-    N = GRID.get(n, 5)
-    pr = PoseRefiner6(fld, p, 0.0, {"per_joint": N, "sizes": sizes, "facets": 8, "top": 2, "explore": 0,
-                                    "max_level": 10, "forces": "envelope"})
-    return float(pr.r[0]), N
+def grid_size(hand) -> int:
+    """The uniform grid's inputs per actuator for ``hand``: GRID by its largest summand's actuator count."""
+    return GRID.get(max(len(sm.lo) for sm in summands(hand)), 5)
+
+
+def uniform_radius(fld, p: int, hand, sizes) -> float:
+    """The exact-force radius at flat pose p of the uniform grid of :func:`grid_size` inputs per actuator."""
+    pr = PoseRefiner6(fld, p, 0.0, {"per_joint": grid_size(hand), "sizes": sizes, "facets": 8, "top": 2,
+                                    "explore": 0, "max_level": 10, "forces": "envelope"})
+    return float(pr.r[0])
 
 
 def main() -> None:
@@ -87,9 +90,9 @@ def main() -> None:
             rows = []
             for p in picks:
                 t = time.perf_counter()
-                N = GRID.get(max(len(sm.lo) for sm in summands(hand)), 5)
+                N = grid_size(hand)
                 reused = (ref, spec, p, N) in known
-                ru = known[(ref, spec, p, N)] if reused else uniform_radius(fld, p, hand, sizes)[0]
+                ru = known[(ref, spec, p, N)] if reused else uniform_radius(fld, p, hand, sizes)
                 r, e = float(res.radius[p]), float(res.radius_err[p])
                 rows.append({"hand": ref, "object": spec, "pose": p, "r": r, "err": e,
                              "converged": bool(res.radius_err[p] <= a.tol * max(r, 1e-300)), "rounds": int(res.rounds[p]),
