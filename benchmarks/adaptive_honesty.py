@@ -142,31 +142,48 @@ def main() -> None:
                     help="also this many designs drawn (seeded) among those with a positive M_avg in the 2026-12 "
                          "screening (docs/planar_sweep_2026-12.csv), 1-, 2- and 3-joint in turn: designs the check "
                          "is not vacuous on")
+    ap.add_argument("--reference-starts", type=int, default=6,
+                    help="SLSQP starts of the reference solver in the reference check (its default 6 can miss the "
+                         "optimum at set points on a joint limit; cagekit.metrics.adaptive_stencil.REFERENCE_STARTS)")
     ap.add_argument("--check", type=int, default=3, help="poses checked per hand (largest refined radii)")
     ap.add_argument("--nx", type=int, default=12)
     ap.add_argument("--ny", type=int, default=6)
-    ap.add_argument("--only", nargs="*", default=None, help="hand names to run (default all)")
+    ap.add_argument("--only", nargs="*", default=None, help="hand names to run (default all): the listed hands or any design id of the study")
+    ap.add_argument("--object", default=None,
+                    help="object spec for every hand run (default: circle and square in turn, as below)")
     ap.add_argument("--square-max-joints", type=int, default=3,
                     help="hands with fingers of more joints get the circle instead of the square (3-joint squares "
                          "cost minutes each)")
     args = ap.parse_args()
+    from cagekit.metrics import adaptive_stencil
+
+    adaptive_stencil.REFERENCE_STARTS = args.reference_starts
     out = Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
     done = set()
     if out.exists():
         done = {json.loads(line)["hand"] for line in out.read_text().splitlines() if line.strip()}
     hs, cfg = hands(args.extra, informative=args.informative)
+    if args.only:  # any study design may be named, not only those the list above draws
+        listed = {name for name, _ in hs}
+        designs = {d.id: d for d in cfg.designs()}
+        unknown = sorted(set(args.only) - listed - set(designs))
+        if unknown:
+            ap.error(f"--only: not a study design or listed hand: {', '.join(unknown)}")
+        hs += [(name, designs[name].hand()) for name in args.only if name not in listed]
     njoints = {name: max(f.n_joints for f in hand.fingers) for name, hand in hs}
     order = sorted(range(len(hs)), key=lambda k: njoints[hs[k][0]])  # the cheap ones first
     for k in order:
         name, hand = hs[k]
-        if name in done or (args.only and name not in args.only):
+        if name in done or (args.only and name not in args.only):  # a hand is checked with one object only
             continue
         square = k % 2 == 1 and njoints[name] <= args.square_max_joints
-        spec = "square:side=0.55" if square else "circle:radius=0.275"
+        spec = args.object or ("square:side=0.55" if square else "circle:radius=0.275")
         row = check_hand(name, hand, parse_object(spec), cfg, args)
         row["object"] = spec
         row["tol"] = args.tol
+        row["reference_starts"] = args.reference_starts
+        row["grid"] = [args.nx, args.ny]
         with out.open("a") as fh:
             fh.write(json.dumps(row) + "\n")
         print(json.dumps({k: row[k] for k in ("hand", "object", "H_O", "H_O_err", "converged", "seconds_total",

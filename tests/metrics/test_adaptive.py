@@ -215,6 +215,35 @@ def test_deciding_forces_agree_with_the_reference_solver(case):
     assert worst <= 0.1 * TOL * pr.r[-1], (name, worst, pr.r[-1])
 
 
+def test_reference_stencil_takes_the_reference_starts_at_a_joint_limit(monkeypatch):
+    """A set point just below two joints' upper limits (one 2**-16 lattice step) and on the third's lower limit, on
+    a finger of three prismatic joints: the reference solver's default 6 SLSQP starts end 0.024 U_max above the
+    optimum at one stencil pose (measured: 1.98406 against 1.96027), so its force there is 0.14 off.  With
+    ``REFERENCE_STARTS`` = 30, as the honesty check runs it (benchmarks/adaptive_honesty.py), the stencil's
+    reference forces equal the polish's."""
+    from cagekit.energy.reference import solve_finger
+    from cagekit.metrics import adaptive_stencil
+
+    hand, shape = _hand("PPP-p0.375-d0.316-phi1.178_1.571_0.000"), parse_object("circle:radius=0.15")
+    f = hand.fingers[1]
+    step = (f.hi - f.lo) * 2.0 ** -16
+    th = np.array([f.hi[0] - step[0], f.hi[1] - step[1], f.lo[2]])
+    x = np.linspace(-1.0, 1.0, 12)[4:7]  # the stencil of the honesty check's pose (5, 2) of its 12 x 6 grid
+    grid = PoseGrid(x, np.array([1 / 3, 0.5]), np.zeros(1))
+    sizes = [SIZES[3]] * 2
+    sps = [finger_setpoint_grid(g, 2) for g in hand.fingers]
+    fld = compute_field(hand, shape, grid, finger_setpoints=sps, displaced=True, sizes=sizes, palm_poses=False,
+                        independent=True)
+    assert fld.defined[1, 0, 0] and fld.defined[1, 1, 0]
+    st = PoseStencil(fld, (1, 0, 0), 2, sizes)
+    E30 = solve_finger(f, shape, st.poses[3], th, starts=30).energy
+    assert E30 == pytest.approx(1.9602749, abs=1e-6)
+    monkeypatch.setattr(adaptive_stencil, "REFERENCE_STARTS", 30)
+    ref, _ = st.evaluate(1, th[None], "reference")
+    pol, _ = st.evaluate(1, th[None], "polish")
+    assert np.allclose(ref, pol, rtol=0, atol=1e-6), (ref, pol)
+
+
 def test_without_verification_the_radii_are_monotone():
     hand, shape, grid, sizes = _setup("2-joint circle")
     refiners = []

@@ -15,7 +15,13 @@ import math
 import numpy as np
 
 
-__all__ = ["stencil", "PoseStencil"]
+__all__ = ["stencil", "PoseStencil", "REFERENCE_STARTS"]
+
+#: SLSQP starts of the reference solver (:func:`cagekit.energy.reference.solve_finger`) when ``solver="reference"``.
+#: Its default, 6, can miss the optimum at set points on a joint's limit (measured on a 3-prismatic-joint finger:
+#: 0.024 U_max above the polish's answer, which 30 starts find too); checks that hold the refinement to the
+#: reference solver raise it.
+REFERENCE_STARTS = 6
 
 
 def stencil(grid, defined: np.ndarray, shape, pose: tuple[int, int, int], d: int):
@@ -102,7 +108,7 @@ class PoseStencil:
         if solver == "polish" and f.coupling is not None:
             solver = "reference"
         if solver == "reference":
-            E, D = _reference(f, self.shape, self.poses, theta)
+            E, D = _reference(f, self.shape, self.poses, theta, REFERENCE_STARTS)
             self.exact_evaluated += E.size
         elif solver == "polish":
             from cagekit.energy.polish import polished_finger_energy
@@ -123,7 +129,7 @@ class PoseStencil:
         return g, finger_points(f, D[:, 0, :])
 
 
-def _reference(finger, shape, poses, theta):
+def _reference(finger, shape, poses, theta, starts: int = 6):
     """The reference solver's energies (S, P) and configurations (S, P, n); NaN where the finger overlaps."""
     from cagekit.energy.reference import solve_finger
 
@@ -131,7 +137,7 @@ def _reference(finger, shape, poses, theta):
     D = np.full((len(theta), len(poses), finger.n_joints), np.nan)
     for i, th in enumerate(theta):
         for p, q in enumerate(poses):
-            sol = solve_finger(finger, shape, q, th)
+            sol = solve_finger(finger, shape, q, th, starts=starts)
             if sol.valid:
                 E[i, p], D[i, p] = sol.energy, sol.displaced
     return E, D
