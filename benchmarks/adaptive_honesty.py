@@ -17,7 +17,7 @@ reference, for both radii and both references.  Hands: every planar topology's b
 built-in T42-like hands.
 
 Usage: python benchmarks/adaptive_honesty.py [--out runs/adaptive_honesty.jsonl] [--tol 0.01] [--extra 6]
-       [--informative 9]
+       [--informative 9] [--only ID ...] [--object SPEC] [--nx 24 --ny 12] [--reference-starts 30]
 Resumable: hands already in ``--out`` are skipped.
 """
 
