@@ -33,9 +33,11 @@ SIZES = {1: (257,), 2: (49, 25), 3: (25, 13, 13)}  # the planar study's engine g
 TOL = 0.01
 
 #: name: (design, object, orientations, reference set points per joint: plain, caging (0: the caging radius is 0),
-#: refinement rounds at most).  Every case converges within the default 24 rounds with the deciding inputs
-#: verified (``verify="polish"``, the default); without verification the 3-joint cases do not (their refined
-#: radii keep rising on the engine's force errors, docs/design.md, "Adaptive per-pose refinement (issue 17)").
+#: refinement rounds at most).  Every case but the 3-joint square converges within the default 24 rounds with the
+#: deciding inputs verified (``verify="polish"``, the default); the 3-joint square did with the 3-round window
+#: before session 16 and keeps some poses at the cap with the 4-round one (it says so: ``converged`` False).
+#: Without verification the 3-joint cases do not (their refined radii keep rising on the engine's force errors,
+#: docs/design.md, "Adaptive per-pose refinement (issue 17)").
 CASES = {
     "1-joint circle": ("R-p0.125-d0.062", "circle:radius=0.15", 1, 2049, 0, 24),
     "1-joint square": ("R-p0.125-d0.062", "square:side=0.3", 3, 2049, 0, 24),
@@ -43,6 +45,9 @@ CASES = {
     "3-joint circle": ("RRP-p0.250-d0.400-phi1.571", "circle:radius=0.275", 1, 17, 9, 24),
     "3-joint square": ("RRP-p0.250-d0.400-phi1.571", "square:side=0.55", 3, 13, 7, 24),
 }
+
+#: The cases every pose of which converges within 24 rounds.
+CONVERGES = {"1-joint circle", "1-joint square", "2-joint circle", "3-joint circle"}
 
 
 def _hand(design_id):
@@ -155,7 +160,7 @@ def test_refined_radii_are_the_radii_of_verified_inputs(case):
     met = ((res.radius_err[v] <= TOL * np.maximum(res.radius[v], floors[0]))
            & (res.cage_radius_err[v] <= TOL * np.maximum(res.cage_radius[v], floors[1])))
     assert res.n_unconverged == np.count_nonzero(~met) and res.converged == bool(met.all())
-    assert res.converged == (CASES[name][5] == 24)
+    assert res.converged == (name in CONVERGES)
 
 
 # --- accuracy and the estimate --------------------------------------------------------------------------

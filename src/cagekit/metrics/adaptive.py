@@ -16,13 +16,14 @@ at a pose is decided by few inputs, those on the hull facets nearest the origin,
    radii.  Sets only grow; without verification both radii are non-decreasing.
 3. A pose stops when both its error estimates are within the tolerance, or after ``max_rounds``.
 
-**Error estimate and stopping rule.**  After round k (k >= ``min_rounds`` = :data:`WINDOW` = 3) a pose's
+**Error estimate and stopping rule.**  After round k (k >= ``min_rounds`` = :data:`WINDOW` = 4) a pose's
 error is ``GROWTH * max(c_k, c_pool * r_k)`` for each radius: c_k the largest change of the pose's radius
 over the last :data:`WINDOW` rounds, c_pool the largest relative change, over the same rounds, of the sum
 of that radius over the poses refined together (a ``chunk``), and :data:`GROWTH` = 2.  Radii rise in steps
-with plateaus of 1-3 rounds between them (each step an input region found), so one change alone reads 0 on
-a plateau; the window and the pooled term cover that (measured in docs/design.md, "Adaptive per-pose
-refinement (issue 17)").  A pose stops when ``err <= tol * max(r, floor * mean_0)`` for r and r_cage alike,
+with plateaus between them (each step an input region found), so one change alone reads 0 on a plateau; the
+window and the pooled term cover that (measured in docs/design.md, "Adaptive per-pose refinement (issue
+17)").  Plateaus of 3 rounds were measured (a 2-prismatic-joint finger, rising again after each), so the
+window is 4 rounds (3 until session 16: the estimate read 0 there while a fine uniform grid was 0.4% above).  A pose stops when ``err <= tol * max(r, floor * mean_0)`` for r and r_cage alike,
 ``mean_0`` the round-0 mean of that radius over the valid poses, so that poses of radius near 0 do not run
 for ever (such a pose may keep an error of tol * floor * mean_0).  With ``stop="score"`` (opt-in) every
 pose of a chunk also stops once the chunk's summed estimates are within ``tol`` of its summed radii, for both
@@ -73,9 +74,9 @@ FACETS = {2: 8, 3: 16}
 START_PER_JOINT = {1: 65, 2: 13, 3: 5}
 
 #: The estimate: ``GROWTH`` times the largest change of the last ``WINDOW`` rounds, per pose or pooled
-#: (module docstring).
+#: (module docstring); also the rounds before a pose may stop.
 GROWTH = 2.0
-WINDOW = 3
+WINDOW = 4
 
 
 def start_per_joint(per_joint, hand) -> list[int]:
