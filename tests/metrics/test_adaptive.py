@@ -233,7 +233,7 @@ def test_reference_stencil_takes_the_reference_starts_at_a_joint_limit(monkeypat
     f = hand.fingers[1]
     step = (f.hi - f.lo) * 2.0 ** -16
     th = np.array([f.hi[0] - step[0], f.hi[1] - step[1], f.lo[2]])
-    x = np.linspace(-1.0, 1.0, 12)[4:7]  # the stencil of the honesty check's pose (5, 2) of its 12 x 6 grid
+    x = np.linspace(-1.0, 1.0, 12)[4:7]  # the stencil of the honesty check's pose (5, 1) of its 12 x 6 grid
     grid = PoseGrid(x, np.array([1 / 3, 0.5]), np.zeros(1))
     sizes = [SIZES[3]] * 2
     sps = [finger_setpoint_grid(g, 2) for g in hand.fingers]
