@@ -148,7 +148,8 @@ def main() -> None:
     ap.add_argument("--check", type=int, default=3, help="poses checked per hand (largest refined radii)")
     ap.add_argument("--nx", type=int, default=12)
     ap.add_argument("--ny", type=int, default=6)
-    ap.add_argument("--only", nargs="*", default=None, help="hand names to run (default all): the listed hands or any design id of the study")
+    ap.add_argument("--only", nargs="*", default=None,
+                    help="hand names to run (default all): the listed hands or any design id of the study")
     ap.add_argument("--object", default=None,
                     help="object spec for every hand run (default: circle and square in turn, as below)")
     ap.add_argument("--square-max-joints", type=int, default=3,

@@ -129,7 +129,7 @@ class PoseStencil:
         return g, finger_points(f, D[:, 0, :])
 
 
-def _reference(finger, shape, poses, theta, starts: int = 6):
+def _reference(finger, shape, poses, theta, starts: int):
     """The reference solver's energies (S, P) and configurations (S, P, n); NaN where the finger overlaps."""
     from cagekit.energy.reference import solve_finger
 
