@@ -24,13 +24,14 @@ with plateaus between them (each step an input region found), so one change alon
 window and the pooled term cover that (measured in docs/design.md, "Adaptive per-pose refinement (issue
 17)").  Plateaus of 3 rounds were measured (a 2-prismatic-joint finger, rising again after each), so the
 window is 4 rounds (3 until session 16: the estimate read 0 there while a fine uniform grid was 0.4% above).
-A pose stops when ``err <= tol * max(r, floor * mean_0)`` for r and r_cage alike, ``mean_0`` the round-0 mean
-of that radius over the valid poses, so that poses of radius near 0 do not run for ever (such a pose may keep
-an error of tol * floor * mean_0).  With ``stop="score"`` (opt-in) every pose of a chunk also stops once the
-chunk's summed estimates are within ``tol`` of its summed radii, for both radii: the scores, not each pose, meet the tolerance (measured in docs/design.md; not yet through the honesty
-check).  The score's error is the sum of the per-pose errors over the score's normalisation
-(``H_O_err = sum_q err_cage(q) / (U_max Q)``).  The estimate cannot see an input region the search never samples, and the search maximises forces, so it
-also finds the engine's errors that raise a force: docs/design.md states both as measured.
+A pose stops when ``err <= tol * max(r, floor * mean_0)`` for r and r_cage alike, ``mean_0`` the round-0 mean of
+that radius over the valid poses, so that poses of radius near 0 do not run for ever (such a pose may keep an error
+of tol * floor * mean_0).  With ``stop="score"`` (opt-in) every pose of a chunk also stops once the chunk's summed
+estimates are within ``tol`` of its summed radii, for both radii: the scores, not each pose, meet the tolerance
+(measured in docs/design.md; not yet through the honesty check).  The score's error is the sum of the per-pose
+errors over the score's normalisation (``H_O_err = sum_q err_cage(q) / (U_max Q)``).  The estimate cannot see an
+input region the search never samples, and the search maximises forces, so it also finds the engine's errors that
+raise a force: docs/design.md states both as measured.
 
 **Verification.**  The fast engine's energies near contact are up to ~0.3% of U_max too high, and a
 difference of such errors over a stencil step is a force error of up to ~0.3 r; a search for the largest
