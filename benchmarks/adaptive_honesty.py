@@ -11,14 +11,16 @@ two references:
 * ``reference``: the refined pose's deciding inputs re-evaluated with the reference solver (and the verification
   continued with it): the physical model's radii, against the polish.
 
-A hand passes when, summed over its checked poses, reference - refined <= the summed estimates and <= 1% of the
-reference, for both radii and both references.  Hands: every planar topology's best design of the 2026-12 sweep
+A hand passes when, summed over its checked poses, |reference - refined| <= the summed estimates (two-sided since
+session 17: a refined radius above a reference by more than its estimate fails too) and <= 1% of the reference,
+for both radii and both references.  Hands: every planar topology's best design of the 2026-12 sweep
 (docs/planar_refine_2026-12.csv), ``--extra`` more drawn at random (seeded) from the study's designs, and the
 built-in T42-like hands.
 
 Usage: python benchmarks/adaptive_honesty.py [--out runs/adaptive_honesty.jsonl] [--tol 0.01] [--extra 6]
        [--informative 9] [--only ID ...] [--object SPEC] [--nx 24 --ny 12] [--reference-starts 30]
 Resumable: hands already in ``--out`` are skipped.
+       python benchmarks/adaptive_honesty.py --summarize docs/adaptive_honesty_2026-12.jsonl ... (judge stored rows)
 """
 
 from __future__ import annotations
@@ -116,21 +118,64 @@ def check_hand(name, hand, shape, cfg, args):
         rc_s = nearest_facets(pr.cage_pts, 1)[0] if pr.cage_pts is not None and len(pr.cage_pts) > d else 0.0
         rows.append({"pose": list(pr.pose), "r": got[0], "rc": got[1], "r_err": err[0], "rc_err": err[1],
                      "union_r": r_u, "union_rc": rc_u, "reference_r": r_s, "reference_rc": rc_s})
+    verdict = judge(rows)
+    return {"hand": name, "object": shape.spec if hasattr(shape, "spec") else str(shape), "joints": n,
+            "H_O": res.H_O, "H_O_err": res.H_O_err, "mean_radius": res.mean_radius,
+            "mean_radius_err": res.mean_radius_err, "converged": res.converged, "seconds_refined": round(t_ref, 1),
+            "seconds_total": round(time.perf_counter() - t0, 1), "poses_checked": len(rows), "rows": rows,
+            "verdict": verdict,
+            "passed": passed(verdict)}
+
+
+def judge(rows: list[dict]) -> dict:
+    """Verdicts of both references on both radii, summed over the checked poses' rows."""
     verdict = {}
     for ref in ("union", "reference"):
         for key, e in (("r", "r_err"), ("rc", "rc_err")):
             R = sum(row[f"{ref}_{key}"] for row in rows)
             G = sum(row[key] for row in rows)
             E = sum(row[e] for row in rows)
-            verdict[f"{ref}_{key}"] = {"reference": R, "refined": G, "estimate": E, "miss": R - G,
-                                       "within_estimate": bool(R - G <= E + 1e-12),
-                                       "within_1pct": bool(abs(R - G) <= 0.01 * R + 1e-12)}
-    return {"hand": name, "object": shape.spec if hasattr(shape, "spec") else str(shape), "joints": n,
-            "H_O": res.H_O, "H_O_err": res.H_O_err, "mean_radius": res.mean_radius,
-            "mean_radius_err": res.mean_radius_err, "converged": res.converged, "seconds_refined": round(t_ref, 1),
-            "seconds_total": round(time.perf_counter() - t0, 1), "poses_checked": len(rows), "rows": rows,
-            "verdict": verdict,
-            "passed": all(v["within_estimate"] and v["within_1pct"] for v in verdict.values())}
+            verdict[f"{ref}_{key}"] = verdict_of(R, G, E)
+    return verdict
+
+
+def summarize(paths: list[str]) -> list[dict]:
+    """The last row of each hand over ``paths`` (JSON lines, in order), judged again by the current rule: one
+    dict per hand with its object, joints, window, reference starts, whether any checked radius is positive
+    (``informative``), ``passed`` now and ``passed_as_recorded``."""
+    last = {}
+    for p in paths:
+        for line in Path(p).read_text().splitlines():
+            if line.strip():
+                row = json.loads(line)
+                last[row["hand"]] = row
+    out = []
+    for name, row in last.items():
+        verdict = judge(row["rows"])
+        out.append({"hand": name, "object": row["object"], "joints": row["joints"], "window": row.get("window", 3),
+                    "reference_starts": row.get("reference_starts", 6),
+                    "informative": any(r["r"] > 0 or r["rc"] > 0 for r in row["rows"]),
+                    "passed": passed(verdict), "passed_as_recorded": row["passed"],
+                    "failed_checks": sorted(k for k, v in verdict.items()
+                                            if not (v["within_estimate_two_sided"] and v["within_1pct"]))})
+    return out
+
+
+def verdict_of(reference: float, refined: float, estimate: float) -> dict:
+    """One reference's verdict on a summed radius: the miss (reference - refined), whether the estimate covers
+    it from below only (``within_estimate``, the rule until session 17) and from both sides
+    (``within_estimate_two_sided``: a refined radius above a reference by more than its estimate is not honest
+    either), and whether it is within 1% of the reference."""
+    miss = reference - refined
+    return {"reference": reference, "refined": refined, "estimate": estimate, "miss": miss,
+            "within_estimate": bool(miss <= estimate + 1e-12),
+            "within_estimate_two_sided": bool(abs(miss) <= estimate + 1e-12),
+            "within_1pct": bool(abs(miss) <= 0.01 * reference + 1e-12)}
+
+
+def passed(verdict: dict) -> bool:
+    """A hand passes when every reference's miss is within the estimate from both sides and within 1%."""
+    return all(v["within_estimate_two_sided"] and v["within_1pct"] for v in verdict.values())
 
 
 def main() -> None:
@@ -155,7 +200,18 @@ def main() -> None:
     ap.add_argument("--square-max-joints", type=int, default=3,
                     help="hands with fingers of more joints get the circle instead of the square (3-joint squares "
                          "cost minutes each)")
+    ap.add_argument("--summarize", nargs="+", metavar="JSONL", default=None,
+                    help="run nothing: judge the last row of each hand in these files (later files win) by the "
+                         "current rule and print one JSON line per hand, then the counts")
     args = ap.parse_args()
+    if args.summarize:
+        hands_ = summarize(args.summarize)
+        for h in hands_:
+            print(json.dumps(h))
+        info = [h for h in hands_ if h["informative"]]
+        print(json.dumps({"hands": len(hands_), "informative": len(info), "passed": sum(h["passed"] for h in info),
+                          "failed": [h["hand"] for h in info if not h["passed"]]}))
+        return
     from cagekit.metrics import adaptive_stencil
 
     adaptive_stencil.REFERENCE_STARTS = args.reference_starts
