@@ -156,8 +156,7 @@ def summarize(paths: list[str]) -> list[dict]:
                     "reference_starts": row.get("reference_starts", 6),
                     "informative": any(r["r"] > 0 or r["rc"] > 0 for r in row["rows"]),
                     "passed": passed(verdict), "passed_as_recorded": row["passed"],
-                    "failed_checks": sorted(k for k, v in verdict.items()
-                                            if not (v["within_estimate_two_sided"] and v["within_1pct"]))})
+                    "failed_checks": sorted(k for k, v in verdict.items() if not _holds(v))})
     return out
 
 
@@ -175,7 +174,11 @@ def verdict_of(reference: float, refined: float, estimate: float) -> dict:
 
 def passed(verdict: dict) -> bool:
     """A hand passes when every reference's miss is within the estimate from both sides and within 1%."""
-    return all(v["within_estimate_two_sided"] and v["within_1pct"] for v in verdict.values())
+    return all(_holds(v) for v in verdict.values())
+
+
+def _holds(v: dict) -> bool:
+    return v["within_estimate_two_sided"] and v["within_1pct"]
 
 
 def main() -> None:
